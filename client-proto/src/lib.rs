@@ -1,0 +1,231 @@
+//! The messages Wheelhouse clients and the server exchange, over HTTP and Zenoh alike.
+//!
+//! Every transport speaks these types and nothing else, so a trainee's bridge, an
+//! instructor script and the recorder all agree on one wire format: JSON, SI units and
+//! degrees, with the unit in each field name. Request types reject unknown fields so a
+//! misspelt key is an error instead of a silently ignored order.
+
+use serde::{Deserialize, Serialize};
+
+/// Longest ship id accepted; ids become Zenoh key chunks and MCAP topic names.
+pub const MAX_SHIP_ID_LEN: usize = 64;
+
+/// Whether `id` is a valid ship id: `[A-Za-z0-9_-]{1,64}`.
+pub fn is_valid_ship_id(id: &str) -> bool {
+    !id.is_empty()
+        && id.len() <= MAX_SHIP_ID_LEN
+        && id
+            .bytes()
+            .all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-')
+}
+
+/// One ship's state at the end of a tick: the message published on
+/// `{prefix}/ships/{id}/state` and recorded on `/ships/{id}/state`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShipState {
+    pub id: String,
+    pub model: String,
+    /// Session tick count at which this state was produced.
+    pub tick: u64,
+    /// This ship's own tick count, contiguous from 0 at its creation.
+    pub seq: u64,
+    pub sim_time_s: f64,
+    pub wall_time_unix_ms: u64,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    /// North of the session origin.
+    pub x_m: f64,
+    /// East of the session origin.
+    pub y_m: f64,
+    /// True heading, 0 ≤ h < 360.
+    pub heading_deg: f64,
+    /// Surge velocity through the water (forward positive).
+    pub u_mps: f64,
+    /// Sway velocity through the water (starboard positive), at the model's origin.
+    pub v_mps: f64,
+    /// Yaw rate (starboard turn positive).
+    pub r_degps: f64,
+    /// Speed through the water, √(u² + v²).
+    pub speed_mps: f64,
+    /// Speed over the ground in knots.
+    pub sog_kn: f64,
+    /// Course over the ground, 0 ≤ c < 360.
+    pub cog_deg: f64,
+    /// Drift angle β = atan2(−v, u): positive when the ship moves to port of its heading.
+    pub drift_deg: f64,
+    pub rudder_deg: f64,
+    pub rudder_order_deg: f64,
+    pub rps: f64,
+    pub rps_order: f64,
+    /// `ok`, or `frozen` once the physics produced a non-finite state for this ship.
+    pub status: ShipStatus,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ShipStatus {
+    #[default]
+    Ok,
+    /// The physics produced a non-finite state; the ship holds its last good state.
+    Frozen,
+}
+
+/// A helm order: body of `POST /api/v1/ships/{id}/helm` and payload of
+/// `{prefix}/ships/{id}/helm`. Omitted fields leave that order unchanged.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct HelmOrder {
+    /// Rudder order, degrees, positive to starboard.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rudder_deg: Option<f64>,
+    /// Propeller revolutions order, revolutions per second, negative astern.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rps: Option<f64>,
+}
+
+/// Reply to an accepted helm order (HTTP 202, or a Zenoh query reply).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HelmAck {
+    pub id: String,
+    pub order: HelmOrder,
+    /// The session tick at whose start the order takes effect.
+    pub applied_tick: u64,
+}
+
+/// Where an order came from; recorded with every order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OrderSource {
+    Http,
+    Zenoh,
+    Scenario,
+}
+
+/// What the recorder writes on `/ships/{id}/helm` for every order received, accepted or not.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HelmRecord {
+    pub id: String,
+    pub source: OrderSource,
+    pub order: HelmOrder,
+    pub accepted: bool,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<ErrorDetail>,
+    /// The tick during which the order arrived (the last tick completed when it arrived).
+    pub received_tick: u64,
+    /// The tick at whose start the order was applied; absent if it was rejected.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub applied_tick: Option<u64>,
+    pub sim_time_s: f64,
+    pub wall_time_unix_ms: u64,
+}
+
+/// Body of `POST /api/v1/ships`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct CreateShip {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub id: Option<String>,
+    pub model: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lat_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lon_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub heading_deg: Option<f64>,
+    /// Initial speed ahead through the water; omitted means at rest.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub speed_mps: Option<f64>,
+    /// Initial revolutions and revolutions order; omitted means engine stopped.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rps: Option<f64>,
+}
+
+/// One entry of `GET /api/v1/models`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelInfo {
+    pub id: String,
+    pub name: String,
+    /// `paper` (Esso Osaka model of the paper) or `mmg-standard`.
+    pub family: String,
+    pub length_m: f64,
+    pub beam_m: f64,
+    pub approach_speed_mps: f64,
+    pub approach_rps: f64,
+    pub max_rudder_deg: f64,
+    pub rudder_rate_degps: f64,
+    pub rps_max_ahead: f64,
+    pub rps_max_astern: f64,
+}
+
+/// The error body every transport returns: `{"error":{"code","message","field"?}}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ErrorBody {
+    pub error: ErrorDetail,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ErrorDetail {
+    /// Machine-readable: `malformed_json`, `unknown_ship`, `out_of_range`, ...
+    pub code: String,
+    pub message: String,
+    /// The request field at fault, where there is one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub field: Option<String>,
+}
+
+impl ErrorBody {
+    pub fn new(code: impl Into<String>, message: impl Into<String>, field: Option<&str>) -> Self {
+        ErrorBody {
+            error: ErrorDetail {
+                code: code.into(),
+                message: message.into(),
+                field: field.map(str::to_owned),
+            },
+        }
+    }
+}
+
+/// A ship event on `{prefix}/ships/{id}/events`: rejected orders, freezes, removals.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShipEvent {
+    pub id: String,
+    pub kind: String,
+    pub message: String,
+    pub tick: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<ErrorDetail>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ship_ids() {
+        assert!(is_valid_ship_id("ship_1-A"));
+        assert!(is_valid_ship_id(&"a".repeat(64)));
+        assert!(!is_valid_ship_id(&"a".repeat(65)));
+        assert!(!is_valid_ship_id(""));
+        assert!(!is_valid_ship_id("a/b"));
+        assert!(!is_valid_ship_id("a*"));
+        assert!(!is_valid_ship_id("é"));
+    }
+
+    #[test]
+    fn helm_order_rejects_unknown_fields() {
+        let ok: HelmOrder = serde_json::from_str(r#"{"rudder_deg": -35}"#).unwrap();
+        assert_eq!(ok.rudder_deg, Some(-35.0));
+        assert_eq!(ok.rps, None);
+        assert!(serde_json::from_str::<HelmOrder>(r#"{"ruder_deg": 5}"#).is_err());
+    }
+
+    #[test]
+    fn error_body_shape() {
+        let e = ErrorBody::new("out_of_range", "too big", Some("rudder_deg"));
+        let v = serde_json::to_value(&e).unwrap();
+        assert_eq!(v["error"]["field"], "rudder_deg");
+        let e = ErrorBody::new("unknown_ship", "no", None);
+        let v = serde_json::to_value(&e).unwrap();
+        assert!(v["error"].get("field").is_none());
+    }
+}

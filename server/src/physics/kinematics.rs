@@ -1,0 +1,32 @@
+//! Small kinematic helpers shared by both model families.
+//!
+//! The non-dimensional MMG variables v′ = v/U and r′ = rL/U divide by the speed, which
+//! vanishes at rest. These helpers form such ratios saturated at a bound instead, so the
+//! force formulas stay finite (and continuous) down to U = 0 without special cases.
+
+/// `num / den` saturated to `[-limit, limit]`, finite for `den >= 0` including zero.
+#[inline]
+pub fn saturated_ratio(num: f64, den: f64, limit: f64) -> f64 {
+    if num.abs() < limit * den {
+        num / den
+    } else if num > 0.0 {
+        limit
+    } else if num < 0.0 {
+        -limit
+    } else {
+        0.0
+    }
+}
+
+/// `x` clamped to `[-limit, limit]`.
+#[inline]
+pub fn clamp_abs(x: f64, limit: f64) -> f64 {
+    x.clamp(-limit, limit)
+}
+
+/// Drift angle β = atan2(−v, u): positive when the ship moves to port of its heading,
+/// the sign under which the paper's derivatives match the MMG standard (mmg-notes §1.3 d).
+#[inline]
+pub fn drift_angle(u: f64, v: f64) -> f64 {
+    libm::atan2(-v, u)
+}

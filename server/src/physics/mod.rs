@@ -1,0 +1,38 @@
+//! The ship physics: MMG manoeuvring models, their actuators and the fixed-step integrator.
+//!
+//! This module tree is pure. A ship model is data ([`ShipSpec`], compiled once into a
+//! [`ShipModel`]) plus functions from `(state, controls, environment)` to derivatives,
+//! advanced by a classical RK4 step of fixed length. Nothing here does I/O, spawns threads
+//! of its own accord, reads clocks or imports tokio, axum, zenoh or mcap, so the same
+//! inputs always give the same trajectory.
+//!
+//! Determinism is bit-for-bit across builds and CPUs: transcendental functions come from
+//! the pure-Rust `libm` crate rather than the platform's libm (glibc picks FMA or non-FMA
+//! code paths at run time), Rust never contracts `a * b + c` into a fused multiply-add on
+//! its own, and every ship is integrated by the same scalar code whatever its position in
+//! the fleet or the number of threads.
+//!
+//! Layout, after rapier: [`fleet::Fleet`] holds the data of many ships and
+//! [`fleet::step_fleet`] advances it, with every input (models, controls, environment,
+//! step length) passed explicitly so that the step is testable and benchmarkable alone.
+
+pub mod actuators;
+pub mod equilibrium;
+pub mod fleet;
+pub mod integrator;
+pub mod kinematics;
+pub mod model;
+pub mod paper;
+pub mod spec;
+pub mod standard;
+pub mod state;
+
+pub use fleet::{step_fleet, Fleet, StepStats};
+pub use integrator::{rk4_step, StepError};
+pub use model::ShipModel;
+pub use spec::{Family, ShipSpec, SpecError};
+pub use state::{Controls, Environment, ShipState};
+
+/// Default integrator step, seconds. Halving it changes the 35° turning circles of every
+/// built-in ship by far less than 0.1 % of L (see `tests/physics_validation.rs`).
+pub const DEFAULT_DT_S: f64 = 0.05;

@@ -1,0 +1,101 @@
+//! A compiled ship model: the data of a [`ShipSpec`] turned into the constants the force
+//! formulas need, and the derivative function the integrator calls.
+
+use super::actuators::Actuators;
+use super::paper::{Forces, PaperModel};
+use super::spec::{Family, ShipSpec, SpecError};
+use super::standard::StandardModel;
+use super::state::Environment;
+
+#[derive(Debug, Clone, PartialEq)]
+enum Hydro {
+    Paper(PaperModel),
+    Standard(StandardModel),
+}
+
+/// One ship type, ready to integrate. Many ships share one model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShipModel {
+    pub spec: ShipSpec,
+    pub actuators: Actuators,
+    hydro: Hydro,
+}
+
+/// Index of each component in the integrated vector `[x, y, ψ, u, v, r]`.
+pub const STATE_LEN: usize = 6;
+
+impl ShipModel {
+    pub fn new(spec: ShipSpec) -> Result<Self, SpecError> {
+        spec.validate()?;
+        let hydro = match &spec.hydro {
+            Family::Paper(c) => {
+                Hydro::Paper(PaperModel::new(&spec.particulars, c, &spec.low_speed))
+            }
+            Family::MmgStandard(c) => {
+                Hydro::Standard(StandardModel::new(&spec.particulars, c, &spec.low_speed))
+            }
+        };
+        Ok(ShipModel {
+            actuators: Actuators::from_limits(&spec.limits),
+            spec,
+            hydro,
+        })
+    }
+
+    pub fn id(&self) -> &str {
+        &self.spec.id
+    }
+
+    pub fn length_m(&self) -> f64 {
+        self.spec.particulars.length_m
+    }
+
+    /// `paper` or `mmg-standard`.
+    pub fn family(&self) -> &'static str {
+        match self.hydro {
+            Hydro::Paper(_) => "paper",
+            Hydro::Standard(_) => "mmg-standard",
+        }
+    }
+
+    /// Which point of the ship the state's position and velocities refer to.
+    pub fn reference_point(&self) -> &'static str {
+        match self.hydro {
+            Hydro::Paper(_) => "centre of gravity",
+            Hydro::Standard(_) => "midship",
+        }
+    }
+
+    /// Hydrodynamic forces (X, Y, N) for through-water velocities and actuator positions.
+    pub fn forces(&self, u: f64, v: f64, r: f64, delta: f64, n: f64) -> Forces {
+        match &self.hydro {
+            Hydro::Paper(m) => m.forces(u, v, r, delta, n),
+            Hydro::Standard(m) => m.forces(u, v, r, delta, n),
+        }
+    }
+
+    /// d/dt of `[x, y, ψ, u, v, r]` for rudder angle `delta` and revolutions `n`.
+    #[inline]
+    pub fn derivatives(
+        &self,
+        s: &[f64; STATE_LEN],
+        delta: f64,
+        n: f64,
+        env: &Environment,
+    ) -> [f64; STATE_LEN] {
+        let [_, _, psi, u, v, r] = *s;
+        let acc = match &self.hydro {
+            Hydro::Paper(m) => m.accelerations(u, v, r, delta, n),
+            Hydro::Standard(m) => m.accelerations(u, v, r, delta, n),
+        };
+        let (sin_psi, cos_psi) = libm::sincos(psi);
+        [
+            u * cos_psi - v * sin_psi + env.current_north_mps,
+            u * sin_psi + v * cos_psi + env.current_east_mps,
+            r,
+            acc[0],
+            acc[1],
+            acc[2],
+        ]
+    }
+}

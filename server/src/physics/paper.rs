@@ -1,0 +1,321 @@
+//! The paper's MMG model of the Esso Osaka 3 m tanker model (mmg-paper.md, eqs. 1–9,
+//! Table 2), origin at the centre of gravity.
+//!
+//! The paper's printing has gaps and typos; each is resolved here as in mmg-notes §1.3,
+//! with the alternatives kept as switches in the ship file ([`PaperCoefficients`]):
+//!
+//! - **u² in u_R²** (eq. 9): u_R² = (1−w_R)²u²{1 + C g(s)}. Without u² the equation is
+//!   dimensionally wrong; `rudder_inflow_u2 = false` restores the print for comparison.
+//! - **C** (eq. 9) is not given; C = 1 reproduces the area-weighted momentum model
+//!   exactly, so both `c_stbd` and `c_port` default to 1.
+//! - **x_R = −0.82 vs "x_R = −L/2"**: x′_R = −0.5 is the moment arm in N_R; the inflow
+//!   angle uses a separate l′_R in β′_R = β − l′_R r′, −1.0 (= 2x′_R as the text writes it).
+//! - **Cross terms of Y_H and N_H** (eq. 3) lack an r′: read (Y′_ββr β + Y′_βrr r′) β r′.
+//! - **N_H on ½ρLdU²** is a typo for ½ρL²dU².
+//! - **Λ = 1.539 (Table 1) vs λ = 1.599 (Table 2)**: Table 1's 1.539; h_R from Table 2.
+//! - **Signs**: β = atan2(−v, u), r′ = rL/U; δ > 0 (starboard rudder) turns to starboard.
+//! - **γ** by the side of the rudder: γ_stbd for δ ≥ 0, γ_port for δ < 0.
+//! - **Slip ratio** as printed, s = 1 − (1−w_R)U cos β/(nP); the propeller-inflow form is a
+//!   switch.
+//! - **Wake** (eq. 5) as printed, with its argument v′ + x′_P r′ saturated at the
+//!   parabola's vertex τ/(2|C′_P|) so that 1 − w_P never turns down or negative at low
+//!   speed; 1 − w_P is *not* clipped at 1 (hard turns legitimately exceed it).
+//!
+//! Every term is formed dimensionally (U² multiplied into each polynomial term), which
+//! keeps the forces finite down to U = 0 (mmg-notes §4.1). Going astern and reversed
+//! revolutions use the minimal defined model of mmg-notes §4.4, whose constants live in
+//! the ship file's `[low_speed]` table.
+
+use super::kinematics::{clamp_abs, drift_angle, saturated_ratio};
+use super::spec::{GammaRule, LowSpeed, PaperCoefficients, Particulars, SlipForm};
+
+/// The paper's model with every dimensional constant precomputed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaperModel {
+    c: PaperCoefficients,
+    length: f64,
+    /// ½ρLd, the force scale (times U²).
+    half_rho_l_d: f64,
+    /// ½ρL²d, the moment scale (times U²).
+    half_rho_l2_d: f64,
+    pub inv_surge_mass: f64,
+    pub inv_sway_mass: f64,
+    pub inv_yaw_inertia: f64,
+    surge_mass: f64,
+    sway_mass: f64,
+    rho: f64,
+    diameter: f64,
+    /// ρ(1−t)D⁴.
+    thrust_scale: f64,
+    /// ½ρA_R f_α.
+    rudder_scale: f64,
+    /// η = D_P / h_R.
+    eta: f64,
+    /// Saturation of v′ + x′_P r′ at the wake parabola's vertex τ/(2|C′_P|).
+    wake_arg_max: f64,
+    max_drift_rad: f64,
+    astern_thrust_ratio: f64,
+    reversed_flow_factor: f64,
+}
+
+/// Hull, propeller and rudder forces, body axes at the CG: X (N), Y (N), N (N·m).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Forces {
+    pub x: f64,
+    pub y: f64,
+    pub n: f64,
+}
+
+impl PaperModel {
+    pub fn new(p: &Particulars, c: &PaperCoefficients, low: &LowSpeed) -> Self {
+        let rho = p.water_density_kgpm3;
+        let l = p.length_m;
+        let d = p.draught_m;
+        // Table 2's masses are primed on ½ρL²d and the inertias on ½ρL⁴d.
+        let mass_scale = 0.5 * rho * l * l * d;
+        let inertia_scale = mass_scale * l * l;
+        let m = c.m * mass_scale;
+        let surge_mass = m + c.m_x * mass_scale;
+        let sway_mass = m + c.m_y * mass_scale;
+        let yaw_inertia = (c.i_zz + c.j_zz) * inertia_scale;
+        // Fujii's formula, eq. 8.
+        let f_alpha = 6.13 * c.aspect_ratio / (2.25 + c.aspect_ratio);
+        let dp = p.propeller_diameter_m;
+        PaperModel {
+            c: c.clone(),
+            length: l,
+            half_rho_l_d: 0.5 * rho * l * d,
+            half_rho_l2_d: 0.5 * rho * l * l * d,
+            inv_surge_mass: 1.0 / surge_mass,
+            inv_sway_mass: 1.0 / sway_mass,
+            inv_yaw_inertia: 1.0 / yaw_inertia,
+            surge_mass,
+            sway_mass,
+            rho,
+            diameter: dp,
+            thrust_scale: rho * (1.0 - c.t) * dp * dp * dp * dp,
+            rudder_scale: 0.5 * rho * p.rudder_area_m2 * f_alpha,
+            eta: dp / p.rudder_height_m,
+            wake_arg_max: c.tau / (2.0 * c.c_p.abs()),
+            max_drift_rad: low.max_polynomial_drift_deg.to_radians(),
+            astern_thrust_ratio: low.astern_thrust_ratio,
+            reversed_flow_factor: low.reversed_flow_rudder_factor,
+        }
+    }
+
+    /// Accelerations (u̇, v̇, ṙ) from eq. 1 for through-water velocities and actuators.
+    #[inline]
+    pub fn accelerations(&self, u: f64, v: f64, r: f64, delta: f64, n: f64) -> [f64; 3] {
+        let f = self.forces(u, v, r, delta, n);
+        [
+            (f.x + self.sway_mass * v * r) * self.inv_surge_mass,
+            (f.y - self.surge_mass * u * r) * self.inv_sway_mass,
+            f.n * self.inv_yaw_inertia,
+        ]
+    }
+
+    /// X, Y, N of eq. 2 (calm water: the disturbance terms are applied by the caller).
+    #[inline]
+    pub fn forces(&self, u: f64, v: f64, r: f64, delta: f64, n: f64) -> Forces {
+        let hull = self.hull(u, v, r);
+        let wake = self.wake_factor(u, v, r);
+        let x_p = self.propeller_thrust(u * wake, n);
+        let rudder = self.rudder(u, v, r, delta, n, wake);
+        Forces {
+            x: hull.x + x_p + rudder.x,
+            y: hull.y + rudder.y,
+            n: hull.n + rudder.n,
+        }
+    }
+
+    /// Hull forces, eq. 3. Going astern the hull is taken as fore-aft symmetric
+    /// (mmg-notes §4.4): mirroring through the midship plane maps (u, v, r) to
+    /// (−u, v, −r) and (X, Y, N) to (−X, Y, −N).
+    #[inline]
+    pub fn hull(&self, u: f64, v: f64, r: f64) -> Forces {
+        if u >= 0.0 {
+            self.hull_ahead(u, v, r)
+        } else {
+            let f = self.hull_ahead(-u, v, -r);
+            Forces {
+                x: -f.x,
+                y: f.y,
+                n: -f.n,
+            }
+        }
+    }
+
+    /// Eq. 3 multiplied out by U², so that every term is finite at U = 0: U²r′ = rLU,
+    /// U²r′² = (rL)², U²βr′ = βrLU, U²βr′² = β(rL)².
+    fn hull_ahead(&self, u: f64, v: f64, r: f64) -> Forces {
+        let c = &self.c;
+        let u2 = u * u + v * v;
+        let speed = u2.sqrt();
+        let b = clamp_abs(drift_angle(u, v), self.max_drift_rad);
+        let rl = r * self.length;
+        // Products of the primed variables, each already multiplied by U².
+        let b_u2 = b * u2;
+        let r_u2 = rl * speed;
+        let rr_u2 = rl * rl;
+        let x = c.x_uu * u2
+            + c.x_bb * b * b_u2
+            + c.x_br * b * r_u2
+            + c.x_rr * rr_u2
+            + c.x_bbbb * b * b * b * b_u2;
+        // Cross terms read (Y′_ββr β + Y′_βrr r′) β r′: the print lacks the second r′.
+        let y = c.y_b * b_u2
+            + c.y_r * r_u2
+            + c.y_bb * b * b.abs() * u2
+            + c.y_rr * rl * rl.abs()
+            + c.y_bbr * b * b * r_u2
+            + c.y_brr * b * rr_u2;
+        let nn = c.n_b * b_u2
+            + c.n_r * r_u2
+            + c.n_bb * b * b.abs() * u2
+            + c.n_rr * rl * rl.abs()
+            + c.n_bbr * b * b * r_u2
+            + c.n_brr * b * rr_u2;
+        Forces {
+            x: self.half_rho_l_d * x,
+            y: self.half_rho_l_d * y,
+            // ½ρL²dU², not the printed ½ρLdU².
+            n: self.half_rho_l2_d * nn,
+        }
+    }
+
+    /// 1 − w_P, eq. 5, as printed, with its argument v′ + x′_P r′ saturated at the vertex
+    /// of the parabola. Going astern the propeller sees no hull wake (w_P = 0).
+    #[inline]
+    pub fn wake_factor(&self, u: f64, v: f64, r: f64) -> f64 {
+        if u < 0.0 {
+            return 1.0;
+        }
+        let c = &self.c;
+        let speed = (u * u + v * v).sqrt();
+        let z = saturated_ratio(v + c.x_p * self.length * r, speed, self.wake_arg_max);
+        (1.0 - c.w_p0) + c.tau * z.abs() + c.c_p * z * z
+    }
+
+    /// X_P, eqs. 4–5, for the axial inflow u_p = u(1−w_P) and revolutions n.
+    ///
+    /// Ahead (n ≥ 0, u_p ≥ 0): ρ(1−t)D⁴n²K_T(J) multiplied out,
+    /// ρ(1−t)(C₁n²D⁴ + C₂nu_pD³ + C₃u_p²D²), finite at n = 0 where only the drag of the
+    /// idle propeller C₃u_p²D² remains. Going astern with n ≥ 0, J is clipped at 0.
+    /// Reversed revolutions (n < 0): astern bollard thrust −c_a K_T(0) n² (mmg-notes §4.4),
+    /// plus the same idle-propeller drag so that the thrust is continuous through n = 0.
+    #[inline]
+    pub fn propeller_thrust(&self, u_p: f64, n: f64) -> f64 {
+        let c = &self.c;
+        let d = self.diameter;
+        let drag = if u_p > 0.0 {
+            c.c3 * u_p * u_p / (d * d)
+        } else {
+            0.0
+        };
+        if n >= 0.0 {
+            if u_p >= 0.0 {
+                self.thrust_scale * (c.c1 * n * n + c.c2 * n * u_p / d + drag)
+            } else {
+                self.thrust_scale * c.c1 * n * n
+            }
+        } else {
+            self.thrust_scale * (-self.astern_thrust_ratio * c.c1 * n * n + drag)
+        }
+    }
+
+    /// Rudder forces, eqs. 6–9.
+    fn rudder(&self, u: f64, v: f64, r: f64, delta: f64, n: f64, wake: f64) -> Forces {
+        let c = &self.c;
+        let speed = (u * u + v * v).sqrt();
+        let stbd = delta >= 0.0;
+        let big_c = if stbd { c.c_stbd } else { c.c_port };
+        // w_R = w_R0 w_P / w_P0 (eq. 9); with no hull wake astern, none at the rudder.
+        let w_p = 1.0 - wake;
+        let w_r = if u >= 0.0 { c.w_r0 * w_p / c.w_p0 } else { 0.0 };
+        let one_w_r = 1.0 - w_r;
+        // b = (1−w_R)u, the rudder's inflow without the propeller race; u = U cos β.
+        let b = one_w_r * u;
+        let u_r2 = if u >= 0.0 {
+            let base = if c.rudder_inflow_u2 {
+                b * b
+            } else {
+                one_w_r * one_w_r
+            };
+            base + big_c * self.race_term(u, wake, one_w_r, n)
+        } else {
+            b * b
+        };
+        // β′_R = β − l′_R r′, formed as (βU − l′_R rL)/U saturated at ±π/2. Going astern
+        // the kinematics are mirrored as for the hull, and the inflow-angle term changes
+        // sign (reversed flow, mmg-notes §4.4).
+        let (beta, r_m, flow_sign, factor) = if u >= 0.0 {
+            (drift_angle(u, v), r, 1.0, 1.0)
+        } else {
+            (drift_angle(-u, v), -r, -1.0, self.reversed_flow_factor)
+        };
+        let beta_r = saturated_ratio(
+            beta * speed - c.l_r * r_m * self.length,
+            speed,
+            std::f64::consts::FRAC_PI_2,
+        );
+        let gamma = match c.gamma_rule {
+            GammaRule::RudderSide => {
+                if stbd {
+                    c.gamma_stbd
+                } else {
+                    c.gamma_port
+                }
+            }
+            GammaRule::InflowSign => {
+                if beta_r >= 0.0 {
+                    c.gamma_stbd
+                } else {
+                    c.gamma_port
+                }
+            }
+        };
+        let alpha_r = delta - flow_sign * gamma * beta_r;
+        let f_n = factor * self.rudder_scale * u_r2 * libm::sin(alpha_r);
+        let (sin_d, cos_d) = libm::sincos(delta);
+        Forces {
+            x: -(1.0 - c.t_r) * f_n * sin_d,
+            y: -(1.0 + c.a_h) * f_n * cos_d,
+            n: -(c.x_r + c.a_h * c.x_h) * self.length * f_n * cos_d,
+        }
+    }
+
+    /// The propeller race's addition to u_R², (1−w_R)²u² C g(s) without the C, in the
+    /// bollard-safe form η K s (2 − (2−K)s)(nP)² (mmg-notes §4.1): (1−w_R)u = (1−s)nP
+    /// cancels the (1−s)² of g(s). The slip is clamped to [0, 1]: below 0 the propeller
+    /// is windmilling and adds nothing, so the term vanishes continuously as n → 0; for
+    /// n ≤ 0 there is no race on the rudder.
+    fn race_term(&self, u: f64, wake: f64, one_w_r: f64, n: f64) -> f64 {
+        if n <= 0.0 {
+            return 0.0;
+        }
+        let c = &self.c;
+        let np = n * c.pitch_m;
+        let inflow = match c.slip {
+            SlipForm::Paper => one_w_r * u,
+            SlipForm::PropellerInflow => wake * u,
+        };
+        let s = (1.0 - inflow / np).clamp(0.0, 1.0);
+        let k = 0.6 * wake / one_w_r;
+        let race = self.eta * k * s * (2.0 - (2.0 - k) * s) * np * np;
+        if c.rudder_inflow_u2 {
+            race
+        } else {
+            // The literal print: (1−w_R)² C g(s), dimensionless (mmg-notes §1.3 a).
+            let g_den = (1.0 - s) * (1.0 - s);
+            if g_den > 0.0 {
+                one_w_r * one_w_r * race / (np * np * g_den)
+            } else {
+                0.0
+            }
+        }
+    }
+
+    pub fn density(&self) -> f64 {
+        self.rho
+    }
+}

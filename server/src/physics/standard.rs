@@ -1,0 +1,247 @@
+//! The MMG standard method (Yasukawa & Yoshimura 2015, J Mar Sci Technol 20:37–52), as
+//! transcribed in mmg-notes §2.1, origin at midship.
+//!
+//! - Equations of motion with the CG offset x_G (mmg-notes §2.1).
+//! - Hull: X′_H = −R′₀ + X′_vv v′² + X′_vr v′r′ + X′_rr r′² + X′_vvvv v′⁴ and the odd cubic
+//!   polynomials in v′, r′ for Y′_H and N′_H, on ½ρLdU² and ½ρL²dU².
+//! - Propeller: X_P = (1−t_P)ρn²D⁴K_T(J_P), wake (1−w_P)/(1−w_P0) =
+//!   1 + (1 − e^{−C₁|β_P|})(C₂ − 1), β_P = β − x′_P r′, C₂ = C₂⁺ for β_P > 0, else C₂⁻.
+//!   (The grouping matters: one public code misplaces the parentheses, mmg-notes §2.4.)
+//! - Rudder: u_R = εu(1−w_P)√(η{1 + κ(√(1 + 8K_T/(πJ²)) − 1)}² + 1 − η), written in the
+//!   low-speed form of the Osaka code, v_R = Uγ_Rβ_R with β_R = β − l′_R r′ and γ_R = γ_R⁺
+//!   for β_R > 0, γ_R⁻ otherwise; F_N = ½ρA_R f_α U_R² sin α_R, α_R = δ − atan(v_R/u_R).
+//!
+//! Low speed (mmg-notes §4.1): with v′ bounded by 1, every term multiplied out by U² is
+//! finite at U = 0 except U²r′³ = (rL)²r′, whose last factor r′ is taken saturated at
+//! `low_speed.max_cubic_yaw_rate` (exact within any manoeuvre's range). Astern and reversed revolutions use the minimal
+//! model of mmg-notes §4.4, as for the paper's model.
+
+use super::kinematics::{clamp_abs, drift_angle, saturated_ratio};
+use super::paper::Forces;
+use super::spec::{LowSpeed, Particulars, StandardCoefficients};
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct StandardModel {
+    c: StandardCoefficients,
+    length: f64,
+    diameter: f64,
+    half_rho_l_d: f64,
+    half_rho_l2_d: f64,
+    mass: f64,
+    surge_mass: f64,
+    sway_mass: f64,
+    x_g: f64,
+    /// Inverse of the sway–yaw mass matrix [[m+m_y, x_G m], [x_G m, I_zG + x_G²m + J_z]].
+    inv_sway_yaw: [[f64; 2]; 2],
+    thrust_scale: f64,
+    rudder_scale: f64,
+    eta: f64,
+    max_drift_sin: f64,
+    max_cubic_r: f64,
+    astern_thrust_ratio: f64,
+    reversed_flow_factor: f64,
+}
+
+impl StandardModel {
+    pub fn new(p: &Particulars, c: &StandardCoefficients, low: &LowSpeed) -> Self {
+        let rho = p.water_density_kgpm3;
+        let l = p.length_m;
+        let d = p.draught_m;
+        let mass_scale = 0.5 * rho * l * l * d;
+        let m = rho * c.displacement_m3;
+        let i_zg = m * (c.k_zz * l) * (c.k_zz * l);
+        let j_z = c.j_z * mass_scale * l * l;
+        let sway_mass = m + c.m_y * mass_scale;
+        let x_g = c.x_g_m;
+        let sway_yaw =
+            nalgebra::Matrix2::new(sway_mass, x_g * m, x_g * m, i_zg + x_g * x_g * m + j_z);
+        let inv = sway_yaw
+            .try_inverse()
+            .unwrap_or_else(nalgebra::Matrix2::zeros);
+        let dp = p.propeller_diameter_m;
+        StandardModel {
+            c: c.clone(),
+            length: l,
+            diameter: dp,
+            half_rho_l_d: 0.5 * rho * l * d,
+            half_rho_l2_d: 0.5 * rho * l * l * d,
+            mass: m,
+            surge_mass: m + c.m_x * mass_scale,
+            sway_mass,
+            x_g,
+            inv_sway_yaw: [[inv[(0, 0)], inv[(0, 1)]], [inv[(1, 0)], inv[(1, 1)]]],
+            thrust_scale: rho * (1.0 - c.t_p) * dp * dp * dp * dp,
+            rudder_scale: 0.5 * rho * p.rudder_area_m2 * c.f_alpha,
+            eta: dp / p.rudder_height_m,
+            max_drift_sin: libm::sin(low.max_polynomial_drift_deg.to_radians()),
+            max_cubic_r: low.max_cubic_yaw_rate,
+            astern_thrust_ratio: low.astern_thrust_ratio,
+            reversed_flow_factor: low.reversed_flow_rudder_factor,
+        }
+    }
+
+    /// (u̇, v̇_m, ṙ) from the equations of motion about midship.
+    #[inline]
+    pub fn accelerations(&self, u: f64, v: f64, r: f64, delta: f64, n: f64) -> [f64; 3] {
+        let f = self.forces(u, v, r, delta, n);
+        let m = self.mass;
+        let u_dot = (f.x + self.sway_mass * v * r + self.x_g * m * r * r) / self.surge_mass;
+        let rhs_y = f.y - self.surge_mass * u * r;
+        let rhs_n = f.n - self.x_g * m * u * r;
+        let a = &self.inv_sway_yaw;
+        [
+            u_dot,
+            a[0][0] * rhs_y + a[0][1] * rhs_n,
+            a[1][0] * rhs_y + a[1][1] * rhs_n,
+        ]
+    }
+
+    #[inline]
+    pub fn forces(&self, u: f64, v: f64, r: f64, delta: f64, n: f64) -> Forces {
+        let hull = self.hull(u, v, r);
+        let wake = self.wake_factor(u, v, r);
+        let u_p = u * wake;
+        let x_p = self.propeller_thrust(u_p, n);
+        let rudder = self.rudder(u, v, r, delta, n, u_p);
+        Forces {
+            x: hull.x + x_p + rudder.x,
+            y: hull.y + rudder.y,
+            n: hull.n + rudder.n,
+        }
+    }
+
+    /// Hull forces; astern by the fore-aft mirror of mmg-notes §4.4.
+    #[inline]
+    pub fn hull(&self, u: f64, v: f64, r: f64) -> Forces {
+        if u >= 0.0 {
+            self.hull_ahead(u, v, r)
+        } else {
+            let f = self.hull_ahead(-u, v, -r);
+            Forces {
+                x: -f.x,
+                y: f.y,
+                n: -f.n,
+            }
+        }
+    }
+
+    fn hull_ahead(&self, u: f64, v: f64, r: f64) -> Forces {
+        let c = &self.c;
+        let u2 = u * u + v * v;
+        let speed = u2.sqrt();
+        // v′ = v/U is at most 1 in magnitude; beyond the fitted drift it is held.
+        let vp = clamp_abs(saturated_ratio(v, speed, 1.0), self.max_drift_sin);
+        let rl = r * self.length;
+        // The one saturated factor r′, for U²r′³ = (rL)²r′.
+        let rs = saturated_ratio(rl, speed, self.max_cubic_r);
+        let v_u2 = vp * u2;
+        let r_u2 = rl * speed;
+        let rr_u2 = rl * rl;
+        let x = -c.r_0 * u2
+            + c.x_vv * vp * v_u2
+            + c.x_vr * vp * r_u2
+            + c.x_rr * rr_u2
+            + c.x_vvvv * vp * vp * vp * v_u2;
+        let y = c.y_v * v_u2
+            + c.y_r * r_u2
+            + c.y_vvv * vp * vp * v_u2
+            + c.y_vvr * vp * vp * r_u2
+            + c.y_vrr * vp * rr_u2
+            + c.y_rrr * rr_u2 * rs;
+        let nn = c.n_v * v_u2
+            + c.n_r * r_u2
+            + c.n_vvv * vp * vp * v_u2
+            + c.n_vvr * vp * vp * r_u2
+            + c.n_vrr * vp * rr_u2
+            + c.n_rrr * rr_u2 * rs;
+        Forces {
+            x: self.half_rho_l_d * x,
+            y: self.half_rho_l_d * y,
+            n: self.half_rho_l2_d * nn,
+        }
+    }
+
+    /// 1 − w_P, exponential form; β_P = β − x′_P r′ formed as (βU − x′_P rL)/U and held at
+    /// ±π at low speed, where e^{−C₁|β_P|} is negligible anyway. No hull wake astern.
+    #[inline]
+    pub fn wake_factor(&self, u: f64, v: f64, r: f64) -> f64 {
+        if u < 0.0 {
+            return 1.0;
+        }
+        let c = &self.c;
+        let speed = (u * u + v * v).sqrt();
+        let beta = drift_angle(u, v);
+        let beta_p = saturated_ratio(
+            beta * speed - c.x_p * r * self.length,
+            speed,
+            std::f64::consts::PI,
+        );
+        let c_2 = if beta_p > 0.0 {
+            c.c_2_plus
+        } else {
+            c.c_2_minus
+        };
+        (1.0 - c.w_p0) * (1.0 + (1.0 - libm::exp(-c.c_1 * beta_p.abs())) * (c_2 - 1.0))
+    }
+
+    /// X_P with K_T multiplied out (finite at n = 0); reversed revolutions and astern
+    /// running as for the paper's model (see [`super::paper::PaperModel::propeller_thrust`]).
+    #[inline]
+    pub fn propeller_thrust(&self, u_p: f64, n: f64) -> f64 {
+        let c = &self.c;
+        let d = self.diameter;
+        let drag = if u_p > 0.0 {
+            c.k_2 * u_p * u_p / (d * d)
+        } else {
+            0.0
+        };
+        if n >= 0.0 {
+            if u_p >= 0.0 {
+                self.thrust_scale * (c.k_0 * n * n + c.k_1 * n * u_p / d + drag)
+            } else {
+                self.thrust_scale * c.k_0 * n * n
+            }
+        } else {
+            self.thrust_scale * (-self.astern_thrust_ratio * c.k_0 * n * n + drag)
+        }
+    }
+
+    fn rudder(&self, u: f64, v: f64, r: f64, delta: f64, n: f64, u_p: f64) -> Forces {
+        let c = &self.c;
+        let speed = (u * u + v * v).sqrt();
+        let (u_r, beta, r_m, flow_sign, factor) = if u >= 0.0 {
+            // √(u_p² + 8K_T n²D²/π) with K_T n²D² = k₀n²D² + k₁nDu_p + k₂u_p²; for n ≤ 0
+            // the race is evaluated at n = 0 (no race, continuous through n = 0).
+            let n_race = n.max(0.0);
+            let nd = n_race * self.diameter;
+            let kt_n2d2 = c.k_0 * nd * nd + c.k_1 * nd * u_p + c.k_2 * u_p * u_p;
+            let jet = (u_p * u_p + 8.0 * kt_n2d2 / std::f64::consts::PI)
+                .max(0.0)
+                .sqrt();
+            let inner = u_p + c.kappa * (jet - u_p);
+            let u_r = c.epsilon * (self.eta * inner * inner + (1.0 - self.eta) * u_p * u_p).sqrt();
+            (u_r, drift_angle(u, v), r, 1.0, 1.0)
+        } else {
+            // Reversed inflow: no race; |u_R| with the inflow-angle term reversed.
+            let u_r = c.epsilon * u_p.abs();
+            (u_r, drift_angle(-u, v), -r, -1.0, self.reversed_flow_factor)
+        };
+        // v_R = Uγ_Rβ_R = γ_R(βU − l′_R rL): no division by U.
+        let beta_r_u = beta * speed - c.l_r * r_m * self.length;
+        let gamma = if beta_r_u > 0.0 {
+            c.gamma_r_plus
+        } else {
+            c.gamma_r_minus
+        };
+        let v_r = gamma * beta_r_u;
+        let (sin_d, cos_d) = libm::sincos(delta);
+        // U_R² sin α_R = U_R (u_R sin δ − v_R cos δ), α_R = δ − atan(v_R/u_R).
+        let u_r_total = (u_r * u_r + v_r * v_r).sqrt();
+        let f_n = factor * self.rudder_scale * u_r_total * (u_r * sin_d - flow_sign * v_r * cos_d);
+        Forces {
+            x: -(1.0 - c.t_r) * f_n * sin_d,
+            y: -(1.0 + c.a_h) * f_n * cos_d,
+            n: -(c.x_r + c.a_h * c.x_h) * self.length * f_n * cos_d,
+        }
+    }
+}

@@ -1,0 +1,72 @@
+//! The state a ship carries from step to step, the orders it is given, and the water and
+//! air around it.
+
+/// Kinematic and actuator state of one ship.
+///
+/// Earth axes: x north, y east, heading ψ clockwise from north. Body axes: x forward,
+/// y starboard, z down. `u` and `v` are velocities *through the water* at the model's
+/// origin (the CG for the paper's model, midship for the MMG standard model); the ground
+/// velocity adds the current.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ShipState {
+    pub x_m: f64,
+    pub y_m: f64,
+    /// Heading, radians, not wrapped: a ship that has turned twice shows 4π, which keeps
+    /// heading histories continuous for manoeuvre metrics. Wrap it for display.
+    pub psi_rad: f64,
+    pub u_mps: f64,
+    pub v_mps: f64,
+    pub r_radps: f64,
+    /// Actual rudder angle, positive to starboard.
+    pub rudder_rad: f64,
+    /// Actual propeller revolutions per second, negative astern.
+    pub rps: f64,
+}
+
+impl ShipState {
+    pub fn is_finite(&self) -> bool {
+        [
+            self.x_m,
+            self.y_m,
+            self.psi_rad,
+            self.u_mps,
+            self.v_mps,
+            self.r_radps,
+            self.rudder_rad,
+            self.rps,
+        ]
+        .iter()
+        .all(|x| x.is_finite())
+    }
+
+    /// Speed through the water.
+    pub fn speed_mps(&self) -> f64 {
+        (self.u_mps * self.u_mps + self.v_mps * self.v_mps).sqrt()
+    }
+}
+
+/// What the bridge has ordered. The actuators move toward these at their rated rates.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Controls {
+    pub rudder_order_rad: f64,
+    pub rps_order: f64,
+}
+
+/// The surroundings every ship of a step shares.
+///
+/// The current is uniform and constant over a step, so the relative-velocity formulation
+/// reduces to integrating the through-water velocities with the unchanged MMG equations
+/// and adding the current to the position rate (mmg-notes §5.2).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Environment {
+    /// Current velocity, the direction it sets toward, north component.
+    pub current_north_mps: f64,
+    pub current_east_mps: f64,
+}
+
+impl Environment {
+    pub const CALM: Environment = Environment {
+        current_north_mps: 0.0,
+        current_east_mps: 0.0,
+    };
+}
