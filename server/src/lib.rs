@@ -4,6 +4,18 @@
 //! - [`ships`]: ship definitions loaded from `config/ships/*.toml` and the built-in presets.
 //! - [`manoeuvre`]: the standard IMO manoeuvres (turning, zigzag, stopping, speed) and
 //!   their metrics, run offline on the physics.
+//! - [`sim`]: the tick loop that owns the session's ships, and its typed messages.
+//! - [`http`], [`zenoh_io`]: the transports; [`recorder`]: the MCAP recorder.
+//! - [`config`], [`server`]: the server's configuration and its assembly.
+//! - [`cli`]: the command line.
 
+pub mod cli;
+pub mod config;
+pub mod http;
+pub mod manoeuvre;
 pub mod physics;
+pub mod recorder;
+pub mod server;
 pub mod ships;
+pub mod sim;
+pub mod zenoh_io;

@@ -1,1 +1,44 @@
-fn main() {}
+//! The `wheelhouse` binary: with no arguments it serves the default session; the
+//! subcommands run the server, list ship models and run standard manoeuvres offline.
+
+use clap::{Parser, Subcommand};
+use wheelhouse::cli;
+
+#[derive(Parser)]
+#[command(
+    name = "wheelhouse",
+    version,
+    about = "Networked real-time ship bridge simulation server (MMG model)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run the simulation server (the default when no subcommand is given).
+    Serve(cli::serve::ServeArgs),
+    /// List the ship models.
+    Ships(cli::ships::ShipsArgs),
+    /// Run a standard manoeuvre offline and print its IMO metrics.
+    #[command(subcommand)]
+    Manoeuvre(cli::manoeuvre::ManoeuvreCommand),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => cli::serve::run(cli::serve::ServeArgs::default()),
+        Some(Command::Serve(args)) => cli::serve::run(args),
+        Some(Command::Ships(args)) => cli::ships::run(args),
+        Some(Command::Manoeuvre(cmd)) => cli::manoeuvre::run(cmd),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("wheelhouse: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,5 @@
+//! The `wheelhouse` command line: one module per subcommand.
+
+pub mod manoeuvre;
+pub mod serve;
+pub mod ships;

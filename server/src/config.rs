@@ -1,0 +1,1 @@
+//! The server configuration: `config/*.toml`, an embedded default, and command-line overrides.

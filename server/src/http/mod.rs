@@ -1,0 +1,1 @@
+//! The JSON HTTP API (axum) under `/api/v1`.

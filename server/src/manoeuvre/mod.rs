@@ -1,0 +1,1 @@
+//! The standard IMO manoeuvres run offline on the physics.

@@ -1,0 +1,1 @@
+//! Assembling a running server: tick loop, transports and recorder, started and stopped together.

@@ -1,0 +1,76 @@
+//! The typed messages between the tick loop and everything around it.
+//!
+//! Transports (HTTP, Zenoh) never touch the physics: they turn what clients send into a
+//! [`Request`] for the tick loop and get the answer back on a oneshot channel. After
+//! every tick the loop hands one immutable [`TickFrame`] to each [`FrameSink`] (recorder,
+//! Zenoh publisher, the HTTP API's latest snapshot); a sink must never block the loop.
+
+use std::sync::Arc;
+
+use client_proto::{
+    CreateShip, ErrorBody, HelmAck, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState,
+};
+use tokio::sync::oneshot;
+
+/// A rejection: the HTTP status and the JSON body every transport returns.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ApiError {
+    pub status: u16,
+    pub body: ErrorBody,
+}
+
+impl ApiError {
+    pub fn new(status: u16, code: &str, message: impl Into<String>, field: Option<&str>) -> Self {
+        ApiError {
+            status,
+            body: ErrorBody::new(code, message, field),
+        }
+    }
+}
+
+pub type Reply<T> = oneshot::Sender<Result<T, ApiError>>;
+
+/// What a transport asks of the tick loop.
+#[derive(Debug)]
+pub enum Request {
+    CreateShip {
+        req: CreateShip,
+        reply: Reply<ShipState>,
+    },
+    RemoveShip {
+        id: String,
+        reply: Reply<()>,
+    },
+    /// A helm order. `reply` is `None` for fire-and-forget puts (Zenoh `put`): a rejection
+    /// is then reported as a [`ShipEvent`] instead.
+    Helm {
+        id: String,
+        order: HelmOrder,
+        source: OrderSource,
+        reply: Option<Reply<HelmAck>>,
+    },
+}
+
+/// Everything one tick produced, handed to every sink.
+#[derive(Debug, Clone, Default)]
+pub struct TickFrame {
+    pub tick: u64,
+    pub sim_time_s: f64,
+    pub wall_time_unix_ms: u64,
+    /// Every ship's state after this tick, in a stable order.
+    pub states: Vec<ShipState>,
+    /// Every order received since the previous frame, accepted or not.
+    pub helm: Vec<HelmRecord>,
+    pub events: Vec<ShipEvent>,
+    /// Ships removed since the previous frame.
+    pub removed: Vec<String>,
+    /// Set on the last frame of a run: sinks finish their work and close.
+    pub last: bool,
+}
+
+/// A consumer of tick frames. `offer` must return at once: a sink that cannot keep up
+/// returns `false` (the loop counts and logs it) rather than making the loop wait.
+pub trait FrameSink: Send {
+    fn name(&self) -> &str;
+    fn offer(&mut self, frame: Arc<TickFrame>) -> bool;
+}

@@ -1,0 +1,3 @@
+//! The tick loop: the one authoritative state of every ship in the session.
+
+pub mod messages;
