@@ -74,3 +74,27 @@ pub trait FrameSink: Send {
     fn name(&self) -> &str;
     fn offer(&mut self, frame: Arc<TickFrame>) -> bool;
 }
+
+/// The bounded queue into the tick loop. Bounded so a flood of orders is refused with a
+/// clear error instead of growing memory without limit.
+pub type Requests = std::sync::mpsc::SyncSender<Request>;
+
+/// Queues `req` for the tick loop without waiting: a full queue is 503 `server_busy`, a
+/// loop that has stopped is 503 `shutting_down`.
+pub fn submit(requests: &Requests, req: Request) -> Result<(), ApiError> {
+    use std::sync::mpsc::TrySendError;
+    requests.try_send(req).map_err(|e| match e {
+        TrySendError::Full(_) => ApiError::new(
+            503,
+            "server_busy",
+            "the simulation's request queue is full; retry shortly",
+            None,
+        ),
+        TrySendError::Disconnected(_) => ApiError::new(
+            503,
+            "shutting_down",
+            "the simulation is shutting down",
+            None,
+        ),
+    })
+}
