@@ -1,8 +1,39 @@
 //! The MCAP recorder: every state, every order, every event, on its own thread.
+//!
+//! One file per server run, `wheelhouse-YYYYMMDD-HHMMSS.mcap`, written in place so that a
+//! crashed run still leaves a readable file under its final name. Layout:
+//! - `/ships/{id}/state` (`wheelhouse.ShipState`), `/ships/{id}/helm` (`wheelhouse.HelmRecord`),
+//!   `/ships/{id}/location` (`foxglove.LocationFix`) for the first `per_ship_channel_limit` ships;
+//! - `/fleet/state` (`wheelhouse.FleetState`), `/fleet/geojson` (`foxglove.GeoJSON`) and
+//!   `/fleet/helm` for the ships beyond it;
+//! - `/session/events` (`wheelhouse.ShipEvent`), `/session/helm` (orders for unknown ships);
+//! - metadata `wheelhouse.session` and `wheelhouse.model.{id}`.
+//!
+//! All messages are JSON with a JSON schema; `log_time` is the session start plus sim time.
+
+mod file;
+mod foxglove;
+mod handle;
+mod json_seq;
+mod layout;
+mod recording;
+mod schemas;
+mod session;
+mod sink;
+mod status;
+mod thread;
 
 use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
+
+pub use file::base_name;
+pub use handle::RecorderHandle;
+pub use recording::{RecorderReport, Recording};
+pub use schemas::{FLEET_STATE, GEOJSON, HELM_RECORD, LOCATION_FIX, SHIP_EVENT, SHIP_STATE};
+pub use session::{log_time_ns, SessionInfo, MODEL_METADATA_PREFIX, SESSION_METADATA};
+pub use status::{RecorderState, RecorderStatus};
+pub use thread::{start, FRAME_QUEUE};
 
 /// The `[recording]` table of the server configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

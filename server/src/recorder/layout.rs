@@ -1,0 +1,240 @@
+//! Which MCAP channel each message goes on, and each channel's sequence numbers.
+//!
+//! MCAP channel ids are 16-bit and every channel costs a message-index record in every chunk,
+//! so only the first `per_ship_channel_limit` ships get channels of their own
+//! (`/ships/{id}/state|helm|location`). Ships beyond the limit share the fleet channels
+//! (`/fleet/state`, `/fleet/geojson`, `/fleet/helm`). A ship keeps its route for the whole
+//! recording, even when it is removed and created again, so the channel count is bounded.
+
+use std::collections::{BTreeMap, HashMap};
+use std::io::{Seek, Write};
+
+use mcap::{McapResult, Writer};
+
+use super::schemas;
+
+/// The schema id of every message kind, added once when the file is created.
+#[derive(Debug, Clone, Copy)]
+pub struct SchemaIds {
+    pub ship_state: u16,
+    pub helm_record: u16,
+    pub ship_event: u16,
+    pub fleet_state: u16,
+    pub location_fix: u16,
+    pub geojson: u16,
+}
+
+impl SchemaIds {
+    pub fn add<W: Write + Seek>(writer: &mut Writer<W>) -> McapResult<Self> {
+        use schemas::*;
+        let fleet = fleet_state_json();
+        Ok(SchemaIds {
+            ship_state: writer.add_schema(SHIP_STATE, ENCODING, SHIP_STATE_JSON.as_bytes())?,
+            helm_record: writer.add_schema(HELM_RECORD, ENCODING, HELM_RECORD_JSON.as_bytes())?,
+            ship_event: writer.add_schema(SHIP_EVENT, ENCODING, SHIP_EVENT_JSON.as_bytes())?,
+            fleet_state: writer.add_schema(FLEET_STATE, ENCODING, fleet.as_bytes())?,
+            location_fix: writer.add_schema(
+                LOCATION_FIX,
+                ENCODING,
+                LOCATION_FIX_JSON.as_bytes(),
+            )?,
+            geojson: writer.add_schema(GEOJSON, ENCODING, GEOJSON_JSON.as_bytes())?,
+        })
+    }
+}
+
+/// A ship's own channels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ShipChannels {
+    pub state: u16,
+    pub helm: u16,
+    pub location: u16,
+}
+
+/// The shared channels of the ships beyond the limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FleetChannels {
+    pub state: u16,
+    pub geojson: u16,
+    pub helm: u16,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Route {
+    Own(ShipChannels),
+    Fleet(FleetChannels),
+}
+
+pub struct Layout {
+    schemas: SchemaIds,
+    per_ship_limit: usize,
+    routes: HashMap<String, Route>,
+    ships_with_own_channels: usize,
+    fleet: Option<FleetChannels>,
+    session_events: Option<u16>,
+    session_helm: Option<u16>,
+    /// Next sequence number of each channel, indexed by channel id.
+    sequences: Vec<u32>,
+}
+
+impl Layout {
+    pub fn new(schemas: SchemaIds, per_ship_limit: usize) -> Self {
+        Layout {
+            schemas,
+            per_ship_limit,
+            routes: HashMap::new(),
+            ships_with_own_channels: 0,
+            fleet: None,
+            session_events: None,
+            session_helm: None,
+            sequences: Vec::new(),
+        }
+    }
+
+    /// The route of ship `id`, giving it channels the first time it is seen.
+    pub fn route<W: Write + Seek>(
+        &mut self,
+        writer: &mut Writer<W>,
+        id: &str,
+    ) -> McapResult<Route> {
+        if let Some(route) = self.routes.get(id) {
+            return Ok(*route);
+        }
+        let route = if self.ships_with_own_channels < self.per_ship_limit {
+            self.ships_with_own_channels += 1;
+            Route::Own(self.add_ship_channels(writer, id)?)
+        } else {
+            Route::Fleet(self.fleet(writer)?)
+        };
+        self.routes.insert(id.to_owned(), route);
+        Ok(route)
+    }
+
+    /// The route of ship `id` if it has been seen, without giving it channels: orders and
+    /// events can name ships that never existed.
+    pub fn known_route(&self, id: &str) -> Option<Route> {
+        self.routes.get(id).copied()
+    }
+
+    /// `/session/events`: every ship event of the session.
+    pub fn session_events<W: Write + Seek>(&mut self, writer: &mut Writer<W>) -> McapResult<u16> {
+        if let Some(id) = self.session_events {
+            return Ok(id);
+        }
+        let id = add(writer, self.schemas.ship_event, "/session/events", None)?;
+        self.session_events = Some(id);
+        Ok(id)
+    }
+
+    /// `/session/helm`: orders for ships the recording has never seen (rejected ones).
+    pub fn session_helm<W: Write + Seek>(&mut self, writer: &mut Writer<W>) -> McapResult<u16> {
+        if let Some(id) = self.session_helm {
+            return Ok(id);
+        }
+        let id = add(writer, self.schemas.helm_record, "/session/helm", None)?;
+        self.session_helm = Some(id);
+        Ok(id)
+    }
+
+    /// The sequence number of the next message on `channel`: 0, 1, 2, ... per channel.
+    pub fn next_sequence(&mut self, channel: u16) -> u32 {
+        let index = usize::from(channel);
+        if self.sequences.len() <= index {
+            self.sequences.resize(index + 1, 0);
+        }
+        let sequence = self.sequences[index];
+        self.sequences[index] = sequence.wrapping_add(1);
+        sequence
+    }
+
+    fn add_ship_channels<W: Write + Seek>(
+        &mut self,
+        writer: &mut Writer<W>,
+        id: &str,
+    ) -> McapResult<ShipChannels> {
+        let s = self.schemas;
+        Ok(ShipChannels {
+            state: add(
+                writer,
+                s.ship_state,
+                &format!("/ships/{id}/state"),
+                Some(id),
+            )?,
+            helm: add(
+                writer,
+                s.helm_record,
+                &format!("/ships/{id}/helm"),
+                Some(id),
+            )?,
+            location: add(
+                writer,
+                s.location_fix,
+                &format!("/ships/{id}/location"),
+                Some(id),
+            )?,
+        })
+    }
+
+    fn fleet<W: Write + Seek>(&mut self, writer: &mut Writer<W>) -> McapResult<FleetChannels> {
+        if let Some(fleet) = self.fleet {
+            return Ok(fleet);
+        }
+        let s = self.schemas;
+        let fleet = FleetChannels {
+            state: add(writer, s.fleet_state, "/fleet/state", None)?,
+            geojson: add(writer, s.geojson, "/fleet/geojson", None)?,
+            helm: add(writer, s.helm_record, "/fleet/helm", None)?,
+        };
+        self.fleet = Some(fleet);
+        Ok(fleet)
+    }
+}
+
+fn add<W: Write + Seek>(
+    writer: &mut Writer<W>,
+    schema: u16,
+    topic: &str,
+    ship_id: Option<&str>,
+) -> McapResult<u16> {
+    let metadata: BTreeMap<String, String> = ship_id
+        .map(|id| ("ship_id".to_owned(), id.to_owned()))
+        .into_iter()
+        .collect();
+    writer.add_channel(schema, topic, schemas::MESSAGE_ENCODING, &metadata)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::io::Cursor;
+
+    use super::*;
+
+    #[test]
+    fn ships_beyond_the_limit_share_the_fleet_channels() {
+        let mut writer = Writer::new(Cursor::new(Vec::new())).unwrap();
+        let schemas = SchemaIds::add(&mut writer).unwrap();
+        let mut layout = Layout::new(schemas, 2);
+        let a = layout.route(&mut writer, "a").unwrap();
+        let b = layout.route(&mut writer, "b").unwrap();
+        let c = layout.route(&mut writer, "c").unwrap();
+        let d = layout.route(&mut writer, "d").unwrap();
+        assert!(matches!(a, Route::Own(_)));
+        assert!(matches!(b, Route::Own(_)));
+        assert_ne!(a, b);
+        assert!(matches!(c, Route::Fleet(_)));
+        assert_eq!(c, d);
+        assert_eq!(layout.route(&mut writer, "a").unwrap(), a);
+        assert_eq!(layout.known_route("e"), None);
+    }
+
+    #[test]
+    fn sequences_count_per_channel() {
+        let mut writer = Writer::new(Cursor::new(Vec::new())).unwrap();
+        let schemas = SchemaIds::add(&mut writer).unwrap();
+        let mut layout = Layout::new(schemas, 10);
+        assert_eq!(layout.next_sequence(3), 0);
+        assert_eq!(layout.next_sequence(3), 1);
+        assert_eq!(layout.next_sequence(1), 0);
+        assert_eq!(layout.next_sequence(3), 2);
+    }
+}

@@ -1,0 +1,285 @@
+//! One MCAP recording, written synchronously frame by frame.
+//!
+//! [`Recording`] needs no thread: the recorder thread drives it for a live session, and the
+//! CLI drives it directly to record a manoeuvre. Chunks are closed and handed to the OS at
+//! least every `flush_interval_s` of wall time, so a killed process loses at most that much:
+//! the file stays readable up to its last complete chunk.
+
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context};
+use client_proto::ShipState;
+use mcap::records::MessageHeader;
+use mcap::{Compression, WriteOptions, Writer};
+use serde::{Deserialize, Serialize};
+
+use super::file::FileIdentity;
+use super::foxglove::{FeatureCollection, GeoJson, LocationFix};
+use super::json_seq::Seq;
+use super::layout::{Layout, Route, SchemaIds};
+use super::session::{log_time_ns, SessionInfo};
+use super::RecorderSettings;
+use crate::sim::messages::TickFrame;
+
+/// What a finished recording holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RecorderReport {
+    pub path: PathBuf,
+    pub messages: u64,
+    pub channels: u32,
+    pub chunks: u32,
+    pub frames: u64,
+    pub bytes: u64,
+}
+
+pub struct Recording {
+    writer: Writer<BufWriter<File>>,
+    path: PathBuf,
+    identity: FileIdentity,
+    /// A second handle on the file, to read its size without disturbing the writer.
+    probe: File,
+    started_unix_ns: u64,
+    layout: Layout,
+    flush_interval: Duration,
+    last_flush: Instant,
+    unflushed: bool,
+    messages: u64,
+    frames: u64,
+    bytes: u64,
+    buf: Vec<u8>,
+    /// The GeoJSON text of the fleet, reused from tick to tick.
+    geojson: Vec<u8>,
+    fleet_indices: Vec<usize>,
+}
+
+/// A `/fleet/state` message: one tick's states of the ships on the fleet channels.
+#[derive(Serialize)]
+#[serde(bound(serialize = "I: Iterator<Item = &'a ShipState>"))]
+struct FleetState<'a, I: Iterator<Item = &'a ShipState>> {
+    tick: u64,
+    sim_time_s: f64,
+    wall_time_unix_ms: u64,
+    states: Seq<I>,
+}
+
+impl Recording {
+    /// Creates (or truncates) the file at `path` and writes the session's metadata.
+    pub fn create(
+        path: &Path,
+        settings: &RecorderSettings,
+        info: &SessionInfo,
+    ) -> anyhow::Result<Self> {
+        let file = File::create(path)
+            .with_context(|| format!("cannot create the recording {}", path.display()))?;
+        Self::from_file(file, path.to_owned(), settings, info)
+    }
+
+    /// Starts a recording in `file`, already open for writing at `path`.
+    pub fn from_file(
+        file: File,
+        path: PathBuf,
+        settings: &RecorderSettings,
+        info: &SessionInfo,
+    ) -> anyhow::Result<Self> {
+        let options = write_options(settings, &info.version)?;
+        let identity = FileIdentity::of(&file)?;
+        let probe = file.try_clone()?;
+        let mut writer = options.create(BufWriter::new(file))?;
+        writer.write_metadata(&info.session_metadata())?;
+        for model in info.model_metadata()? {
+            writer.write_metadata(&model)?;
+        }
+        let schemas = SchemaIds::add(&mut writer)?;
+        let mut recording = Recording {
+            writer,
+            path,
+            identity,
+            probe,
+            started_unix_ns: info.started_unix_ns,
+            layout: Layout::new(schemas, settings.per_ship_channel_limit),
+            flush_interval: Duration::from_secs_f64(settings.flush_interval_s.max(0.0)),
+            last_flush: Instant::now(),
+            unflushed: false,
+            messages: 0,
+            frames: 0,
+            bytes: 0,
+            buf: Vec::with_capacity(1024),
+            geojson: Vec::new(),
+            fleet_indices: Vec::new(),
+        };
+        // The header and metadata reach the disk at once: an empty session still leaves
+        // a file that says what it was.
+        recording.flush()?;
+        Ok(recording)
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    pub fn messages_written(&self) -> u64 {
+        self.messages
+    }
+
+    /// Size of the file on disk as of the last flush.
+    pub fn bytes_written(&self) -> u64 {
+        self.bytes
+    }
+
+    /// Records every state, order and event of `frame`.
+    pub fn write_frame(&mut self, frame: &TickFrame) -> anyhow::Result<()> {
+        self.fleet_indices.clear();
+        for (index, state) in frame.states.iter().enumerate() {
+            match self.layout.route(&mut self.writer, &state.id)? {
+                Route::Own(channels) => {
+                    let log_time = self.log_time(state.sim_time_s);
+                    self.write_json(channels.state, log_time, state)?;
+                    self.write_json(
+                        channels.location,
+                        log_time,
+                        &LocationFix::of(state, log_time),
+                    )?;
+                }
+                Route::Fleet(_) => self.fleet_indices.push(index),
+            }
+        }
+        self.write_fleet(frame)?;
+        for record in &frame.helm {
+            let channel = match self.layout.known_route(&record.id) {
+                Some(Route::Own(channels)) => channels.helm,
+                Some(Route::Fleet(fleet)) => fleet.helm,
+                None => self.layout.session_helm(&mut self.writer)?,
+            };
+            self.write_json(channel, self.log_time(record.sim_time_s), record)?;
+        }
+        if !frame.events.is_empty() {
+            let channel = self.layout.session_events(&mut self.writer)?;
+            let log_time = self.log_time(frame.sim_time_s);
+            for event in &frame.events {
+                self.write_json(channel, log_time, event)?;
+            }
+        }
+        self.frames += 1;
+        self.unflushed = true;
+        self.flush_if_due()?;
+        Ok(())
+    }
+
+    /// Flushes if the last flush is `flush_interval_s` old and something is unflushed.
+    pub fn flush_if_due(&mut self) -> anyhow::Result<bool> {
+        if self.unflushed && self.last_flush.elapsed() >= self.flush_interval {
+            self.flush()?;
+            return Ok(true);
+        }
+        Ok(false)
+    }
+
+    /// Closes the open chunk and hands everything written so far to the OS.
+    pub fn flush(&mut self) -> anyhow::Result<()> {
+        self.writer.flush()?;
+        self.last_flush = Instant::now();
+        self.unflushed = false;
+        if !self.identity.is_at(&self.path) {
+            bail!(
+                "the recording {} was removed or replaced while being written",
+                self.path.display()
+            );
+        }
+        self.bytes = self.probe.metadata()?.len();
+        Ok(())
+    }
+
+    /// Writes the summary and indexes, and syncs the file to disk.
+    pub fn finish(mut self) -> anyhow::Result<RecorderReport> {
+        let summary = self.writer.finish()?;
+        let file = self
+            .writer
+            .into_inner()
+            .into_inner()
+            .map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        let stats = summary.stats.unwrap_or_default();
+        Ok(RecorderReport {
+            bytes: file.metadata()?.len(),
+            path: self.path,
+            messages: stats.message_count,
+            channels: stats.channel_count,
+            chunks: stats.chunk_count,
+            frames: self.frames,
+        })
+    }
+
+    fn log_time(&self, sim_time_s: f64) -> u64 {
+        log_time_ns(self.started_unix_ns, sim_time_s)
+    }
+
+    fn write_fleet(&mut self, frame: &TickFrame) -> anyhow::Result<()> {
+        let Some(&first) = self.fleet_indices.first() else {
+            return Ok(());
+        };
+        let Route::Fleet(fleet) = self
+            .layout
+            .route(&mut self.writer, &frame.states[first].id)?
+        else {
+            unreachable!("fleet_indices only holds ships routed to the fleet");
+        };
+        let log_time = self.log_time(frame.sim_time_s);
+        let indices = std::mem::take(&mut self.fleet_indices);
+        let states = FleetState {
+            tick: frame.tick,
+            sim_time_s: frame.sim_time_s,
+            wall_time_unix_ms: frame.wall_time_unix_ms,
+            states: Seq::new(indices.iter().map(|&i| &frame.states[i])),
+        };
+        self.write_json(fleet.state, log_time, &states)?;
+        let collection = FeatureCollection {
+            states: &frame.states,
+            indices: &indices,
+        };
+        let mut text = std::mem::take(&mut self.geojson);
+        text.clear();
+        serde_json::to_writer(&mut text, &collection)?;
+        let geojson = std::str::from_utf8(&text).expect("serde_json writes UTF-8");
+        self.write_json(fleet.geojson, log_time, &GeoJson { geojson })?;
+        self.geojson = text;
+        self.fleet_indices = indices;
+        Ok(())
+    }
+
+    fn write_json<T: Serialize + ?Sized>(
+        &mut self,
+        channel: u16,
+        log_time: u64,
+        message: &T,
+    ) -> anyhow::Result<()> {
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, message)?;
+        let header = MessageHeader {
+            channel_id: channel,
+            sequence: self.layout.next_sequence(channel),
+            log_time,
+            publish_time: log_time,
+        };
+        self.writer.write_to_known_channel(&header, &self.buf)?;
+        self.messages += 1;
+        Ok(())
+    }
+}
+
+fn write_options(settings: &RecorderSettings, version: &str) -> anyhow::Result<WriteOptions> {
+    let compression = match settings.compression.as_str() {
+        "zstd" => Some(Compression::Zstd),
+        "lz4" => Some(Compression::Lz4),
+        "none" | "" => None,
+        other => bail!("unknown recording compression {other:?}: use zstd, lz4 or none"),
+    };
+    Ok(WriteOptions::new()
+        .compression(compression)
+        .chunk_size(Some(settings.chunk_size_bytes.max(1)))
+        // Single-threaded zstd is faster on small machines and spawns no worker threads.
+        .compression_threads(0)
+        .library(format!("wheelhouse/{version} {}", mcap::LIBRARY_IDENTIFIER)))
+}

@@ -1,0 +1,180 @@
+//! The JSON schemas a recording embeds, one per kind of message it holds.
+//!
+//! Every channel is `json` with a `jsonschema` schema, so a recording explains itself to any
+//! MCAP reader, and Foxglove recognises the `foxglove.*` ones by name (the Map panel draws
+//! `foxglove.LocationFix` and `foxglove.GeoJSON`). The wheelhouse schemas are kept beside the
+//! code as files; a test checks them against what serde writes so they cannot drift apart.
+
+use serde_json::{json, Value};
+
+pub const SHIP_STATE: &str = "wheelhouse.ShipState";
+pub const HELM_RECORD: &str = "wheelhouse.HelmRecord";
+pub const SHIP_EVENT: &str = "wheelhouse.ShipEvent";
+pub const FLEET_STATE: &str = "wheelhouse.FleetState";
+pub const LOCATION_FIX: &str = "foxglove.LocationFix";
+pub const GEOJSON: &str = "foxglove.GeoJSON";
+
+/// Schema encoding of every schema here.
+pub const ENCODING: &str = "jsonschema";
+/// Message encoding of every channel.
+pub const MESSAGE_ENCODING: &str = "json";
+
+pub const SHIP_STATE_JSON: &str = include_str!("schemas/wheelhouse.ShipState.json");
+pub const HELM_RECORD_JSON: &str = include_str!("schemas/wheelhouse.HelmRecord.json");
+pub const SHIP_EVENT_JSON: &str = include_str!("schemas/wheelhouse.ShipEvent.json");
+pub const LOCATION_FIX_JSON: &str = include_str!("schemas/foxglove.LocationFix.json");
+pub const GEOJSON_JSON: &str = include_str!("schemas/foxglove.GeoJSON.json");
+
+/// The schema of a `/fleet/state` message: one tick's states of the ships beyond the
+/// per-ship channel limit. Built from the ShipState schema so the two always agree.
+pub fn fleet_state_json() -> String {
+    let ship_state: Value =
+        serde_json::from_str(SHIP_STATE_JSON).expect("the embedded ShipState schema is JSON");
+    json!({
+        "title": FLEET_STATE,
+        "description": "One tick's states of every ship recorded on the fleet channels",
+        "type": "object",
+        "properties": {
+            "tick": { "type": "integer", "minimum": 0, "description": "Session tick" },
+            "sim_time_s": { "type": "number", "description": "Simulated time, seconds" },
+            "wall_time_unix_ms": { "type": "integer", "minimum": 0, "description": "Wall-clock time the tick completed, Unix milliseconds" },
+            "states": { "type": "array", "items": ship_state }
+        },
+        "required": ["tick", "sim_time_s", "wall_time_unix_ms", "states"],
+        "additionalProperties": false
+    })
+    .to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeSet;
+
+    use client_proto::{
+        ErrorDetail, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState, ShipStatus,
+    };
+
+    use super::*;
+
+    fn keys(value: &Value) -> BTreeSet<String> {
+        value.as_object().unwrap().keys().cloned().collect()
+    }
+
+    fn schema(text: &str) -> (BTreeSet<String>, BTreeSet<String>) {
+        let schema: Value = serde_json::from_str(text).unwrap();
+        let properties = keys(&schema["properties"]);
+        let required = schema["required"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_str().unwrap().to_owned())
+            .collect();
+        (properties, required)
+    }
+
+    /// The schema lists exactly the fields of `full` and requires exactly those of `minimal`.
+    fn assert_matches(text: &str, full: Value, minimal: Value) {
+        let (properties, required) = schema(text);
+        assert_eq!(properties, keys(&full));
+        assert_eq!(required, keys(&minimal));
+    }
+
+    fn state() -> ShipState {
+        ShipState {
+            id: "a".into(),
+            model: "kvlcc2".into(),
+            tick: 1,
+            seq: 0,
+            sim_time_s: 0.1,
+            wall_time_unix_ms: 1,
+            lat_deg: 1.0,
+            lon_deg: 2.0,
+            x_m: 0.0,
+            y_m: 0.0,
+            heading_deg: 0.0,
+            u_mps: 0.0,
+            v_mps: 0.0,
+            r_degps: 0.0,
+            speed_mps: 0.0,
+            sog_kn: 0.0,
+            cog_deg: 0.0,
+            drift_deg: 0.0,
+            rudder_deg: 0.0,
+            rudder_order_deg: 0.0,
+            rps: 0.0,
+            rps_order: 0.0,
+            status: ShipStatus::Ok,
+        }
+    }
+
+    #[test]
+    fn ship_state_schema_matches_serde() {
+        let v = serde_json::to_value(state()).unwrap();
+        assert_matches(SHIP_STATE_JSON, v.clone(), v);
+    }
+
+    #[test]
+    fn helm_record_schema_matches_serde() {
+        let mut record = HelmRecord {
+            id: "a".into(),
+            source: OrderSource::Zenoh,
+            order: HelmOrder {
+                rudder_deg: Some(1.0),
+                rps: Some(2.0),
+            },
+            accepted: false,
+            error: Some(ErrorDetail {
+                code: "c".into(),
+                message: "m".into(),
+                field: Some("f".into()),
+            }),
+            received_tick: 1,
+            applied_tick: Some(2),
+            sim_time_s: 0.1,
+            wall_time_unix_ms: 1,
+        };
+        let full = serde_json::to_value(&record).unwrap();
+        let helm: Value = serde_json::from_str(HELM_RECORD_JSON).unwrap();
+        let order_properties = keys(&helm["properties"]["order"]["properties"]);
+        assert_eq!(order_properties, keys(&full["order"]));
+        record.error = None;
+        record.applied_tick = None;
+        assert_matches(
+            HELM_RECORD_JSON,
+            full,
+            serde_json::to_value(&record).unwrap(),
+        );
+    }
+
+    #[test]
+    fn ship_event_schema_matches_serde() {
+        let mut event = ShipEvent {
+            id: "a".into(),
+            kind: "order_rejected".into(),
+            message: "m".into(),
+            tick: 3,
+            error: Some(ErrorDetail {
+                code: "c".into(),
+                message: "m".into(),
+                field: None,
+            }),
+        };
+        let full = serde_json::to_value(&event).unwrap();
+        event.error = None;
+        assert_matches(SHIP_EVENT_JSON, full, serde_json::to_value(&event).unwrap());
+    }
+
+    #[test]
+    fn foxglove_schemas_are_the_official_ones() {
+        let fix: Value = serde_json::from_str(LOCATION_FIX_JSON).unwrap();
+        assert_eq!(fix["title"], LOCATION_FIX);
+        let geojson: Value = serde_json::from_str(GEOJSON_JSON).unwrap();
+        assert_eq!(geojson["title"], GEOJSON);
+    }
+
+    #[test]
+    fn fleet_schema_embeds_ship_state() {
+        let fleet: Value = serde_json::from_str(&fleet_state_json()).unwrap();
+        assert_eq!(fleet["properties"]["states"]["items"]["title"], SHIP_STATE);
+    }
+}

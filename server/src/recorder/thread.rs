@@ -1,0 +1,133 @@
+//! The live recorder: a dedicated thread that writes the session's frames to its file.
+//!
+//! MCAP writing is synchronous and disks stall, so the file is written off the tick loop,
+//! fed by a bounded queue the loop never waits on. A disk error ends the recording but not
+//! the thread: it keeps draining frames (counting them) so the loop sees a healthy sink and
+//! the session goes on. Between frames the thread still flushes on time, so a paused
+//! session's last chunk reaches the disk too.
+
+use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError};
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::{anyhow, Context};
+
+use super::file::create_unique;
+use super::handle::RecorderHandle;
+use super::recording::{RecorderReport, Recording};
+use super::session::SessionInfo;
+use super::sink::RecorderSink;
+use super::status::{RecorderState, SharedStatus};
+use super::RecorderSettings;
+use crate::sim::messages::{FrameSink, TickFrame};
+
+/// Frames the recorder may fall behind by before the loop's offers are refused.
+pub const FRAME_QUEUE: usize = 32;
+
+/// Starts recording the session into a new file in `settings.dir`.
+pub fn start(
+    settings: &RecorderSettings,
+    info: SessionInfo,
+) -> anyhow::Result<(Box<dyn FrameSink>, RecorderHandle)> {
+    let (file, path) = create_unique(&settings.dir, info.started_unix_ns)
+        .with_context(|| format!("cannot create a recording in {}", settings.dir.display()))?;
+    let recording = match Recording::from_file(file, path.clone(), settings, &info) {
+        Ok(recording) => recording,
+        Err(e) => {
+            // Nothing useful is in it; a stray empty file would look like a recording.
+            let _ = std::fs::remove_file(&path);
+            return Err(e);
+        }
+    };
+    let (frames, queue) = sync_channel(FRAME_QUEUE);
+    let status = Arc::new(SharedStatus::new(path.clone()));
+    let poll = Duration::from_secs_f64(settings.flush_interval_s.clamp(0.01, 60.0));
+    let thread_status = status.clone();
+    let thread = std::thread::Builder::new()
+        .name("recorder".into())
+        .spawn(move || run(recording, queue, &thread_status, poll))
+        .context("cannot start the recorder thread")?;
+    tracing::info!(path = %path.display(), "recording");
+    let sink = RecorderSink::new(frames, status.clone());
+    Ok((Box::new(sink), RecorderHandle::new(path, status, thread)))
+}
+
+fn run(
+    recording: Recording,
+    queue: Receiver<Arc<TickFrame>>,
+    status: &SharedStatus,
+    poll: Duration,
+) -> anyhow::Result<RecorderReport> {
+    let mut recording = Some(recording);
+    loop {
+        match queue.recv_timeout(poll) {
+            Ok(frame) => {
+                if let Some(rec) = recording.as_mut() {
+                    match rec.write_frame(&frame) {
+                        Ok(()) => status.update(|s| {
+                            s.messages_written = rec.messages_written();
+                            s.bytes_written = rec.bytes_written();
+                            s.frames_written += 1;
+                        }),
+                        Err(e) => recording = fail(recording, status, e),
+                    }
+                } else {
+                    status.update(|s| s.frames_unwritten += 1);
+                }
+                if frame.last {
+                    break;
+                }
+            }
+            Err(RecvTimeoutError::Timeout) => {
+                if let Some(rec) = recording.as_mut() {
+                    match rec.flush_if_due() {
+                        Ok(_) => status.update(|s| s.bytes_written = rec.bytes_written()),
+                        Err(e) => recording = fail(recording, status, e),
+                    }
+                }
+            }
+            Err(RecvTimeoutError::Disconnected) => break,
+        }
+    }
+    let Some(recording) = recording else {
+        let error = status.snapshot().last_error.unwrap_or_default();
+        return Err(anyhow!("the recording failed: {error}"));
+    };
+    match recording.finish() {
+        Ok(report) => {
+            status.update(|s| {
+                s.state = RecorderState::Finished;
+                s.messages_written = report.messages;
+                s.bytes_written = report.bytes;
+            });
+            tracing::info!(
+                path = %report.path.display(),
+                messages = report.messages,
+                bytes = report.bytes,
+                "recording finished"
+            );
+            Ok(report)
+        }
+        Err(e) => {
+            fail(None, status, anyhow!("{e:#}"));
+            Err(e.context("cannot finish the recording"))
+        }
+    }
+}
+
+/// Records the failure and gives up the recording. Dropping it lets the MCAP writer try
+/// to close the file as it stands, without caring whether that works.
+fn fail(
+    recording: Option<Recording>,
+    status: &SharedStatus,
+    error: anyhow::Error,
+) -> Option<Recording> {
+    let path = status.snapshot().path;
+    tracing::error!(path = %path.display(), "recording failed, frames are no longer recorded: {error:#}");
+    status.update(|s| {
+        s.state = RecorderState::Failed;
+        s.last_error = Some(format!("{error:#}"));
+    });
+    drop(recording);
+    None
+}
