@@ -1,8 +1,305 @@
-//! `wheelhouse manoeuvre`: standard manoeuvres from the command line.
+//! `wheelhouse manoeuvre`: the standard manoeuvres from the command line, with their IMO
+//! metrics as a table or as one JSON object, and the time series as CSV, SVG or MCAP.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use serde::Serialize;
+
+use super::ships::registry;
+use crate::manoeuvre::imo::Criterion;
+use crate::manoeuvre::run::Run;
+use crate::manoeuvre::trace::to_csv;
+use crate::manoeuvre::zigzag::Side;
+use crate::manoeuvre::{speed, stopping, svg, turning, zigzag, Conditions};
+use crate::physics::DEFAULT_DT_S;
 
 #[derive(Debug, Clone, clap::Subcommand)]
-pub enum ManoeuvreCommand {}
+pub enum ManoeuvreCommand {
+    /// Turning circle: rudder hard over from a steady approach.
+    #[command(allow_negative_numbers = true)]
+    Turning {
+        #[command(flatten)]
+        common: Common,
+        /// Rudder angle, degrees, positive to starboard.
+        #[arg(long, value_name = "DEG")]
+        rudder: f64,
+        #[command(flatten)]
+        output: Output,
+    },
+    /// Zigzag δ/ψ: rudder reversed at each heading deviation of ψ.
+    #[command(allow_negative_numbers = true)]
+    Zigzag {
+        #[command(flatten)]
+        common: Common,
+        /// Rudder angle δ, degrees (its side is set by --first).
+        #[arg(long, value_name = "DEG")]
+        rudder: f64,
+        /// Heading deviation ψ at which the rudder is reversed, degrees.
+        #[arg(long, value_name = "DEG")]
+        heading: f64,
+        #[arg(long, value_enum, default_value_t = Side::Starboard)]
+        first: Side,
+        #[command(flatten)]
+        output: Output,
+    },
+    /// Crash stop: full astern from the approach condition, rudder amidships.
+    #[command(allow_negative_numbers = true)]
+    Stopping {
+        #[command(flatten)]
+        common: Common,
+        /// Astern revolutions (default: the ship's astern limit), negative.
+        #[arg(long, value_name = "N")]
+        rps_astern: Option<f64>,
+        #[command(flatten)]
+        output: Output,
+    },
+    /// Steady straight-ahead speed at given revolutions (the paper's speed test).
+    #[command(allow_negative_numbers = true)]
+    Speed {
+        /// Ship model id, or the path of a ship file.
+        #[arg(long, value_name = "ID")]
+        ship: String,
+        /// Revolutions per second; negative is astern.
+        #[arg(long, value_name = "N")]
+        rps: f64,
+        #[arg(long)]
+        json: bool,
+        #[arg(long, value_name = "DIR")]
+        ships_dir: Option<PathBuf>,
+    },
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct Common {
+    /// Ship model id, or the path of a ship file.
+    #[arg(long, value_name = "ID")]
+    ship: String,
+    /// Approach revolutions per second (default: the ship's approach condition).
+    #[arg(long, value_name = "N")]
+    rps: Option<f64>,
+    /// Integrator step, seconds.
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_DT_S)]
+    dt: f64,
+    /// Directory of extra ship files (default: ./config/ships when it exists).
+    #[arg(long, value_name = "DIR")]
+    ships_dir: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct Output {
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Write the time series as CSV.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Write the trajectory (or, for a zigzag, heading and rudder against time) as SVG.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+}
 
 pub fn run(cmd: ManoeuvreCommand) -> anyhow::Result<()> {
-    match cmd {}
+    match cmd {
+        ManoeuvreCommand::Turning {
+            common,
+            rudder,
+            output,
+        } => {
+            let (model, cond) = setup(&common)?;
+            let (result, run) = turning::turning(model, &cond, rudder)?;
+            let svg_text = output.svg.as_ref().map(|_| svg::turning_svg(&run, &result));
+            finish(&output, &run, svg_text, &result, &result.imo, || {
+                let l = result.length_m;
+                vec![
+                    (
+                        "advance",
+                        format!("{:.3} m  ({:.4} L)", result.advance_m, result.advance_m / l),
+                    ),
+                    (
+                        "transfer",
+                        format!(
+                            "{:.3} m  ({:.4} L)",
+                            result.transfer_m,
+                            result.transfer_m / l
+                        ),
+                    ),
+                    (
+                        "tactical diameter",
+                        format!(
+                            "{:.3} m  ({:.4} L)",
+                            result.tactical_diameter_m,
+                            result.tactical_diameter_m / l
+                        ),
+                    ),
+                    (
+                        "steady turning diameter",
+                        format!(
+                            "{:.3} m  ({:.4} L)",
+                            result.steady_turning_diameter_m,
+                            result.steady_turning_diameter_m / l
+                        ),
+                    ),
+                    (
+                        "steady speed ratio U/U0",
+                        format!("{:.4}", result.steady_speed_ratio),
+                    ),
+                    ("time to 90°", format!("{:.2} s", result.time_to_90_s)),
+                    ("approach", approach(&result.approach_speed_mps, result.rps)),
+                    ("measured at", result.reference_point.to_owned()),
+                ]
+            })
+        }
+        ManoeuvreCommand::Zigzag {
+            common,
+            rudder,
+            heading,
+            first,
+            output,
+        } => {
+            let (model, cond) = setup(&common)?;
+            let (result, run) = zigzag::zigzag(model, &cond, rudder, heading, first)?;
+            let svg_text = output.svg.as_ref().map(|_| svg::zigzag_svg(&run, &result));
+            finish(&output, &run, svg_text, &result, &result.imo, || {
+                vec![
+                    (
+                        "first overshoot",
+                        format!("{:.2}°", result.first_overshoot_deg),
+                    ),
+                    (
+                        "second overshoot",
+                        format!("{:.2}°", result.second_overshoot_deg),
+                    ),
+                    (
+                        "initial turning time",
+                        format!("{:.2} s", result.initial_turning_time_s),
+                    ),
+                    (
+                        "time to first overshoot",
+                        format!("{:.2} s", result.time_to_first_overshoot_s),
+                    ),
+                    ("approach", approach(&result.approach_speed_mps, result.rps)),
+                    ("measured at", result.reference_point.to_owned()),
+                ]
+            })
+        }
+        ManoeuvreCommand::Stopping {
+            common,
+            rps_astern,
+            output,
+        } => {
+            let (model, cond) = setup(&common)?;
+            let (result, run) = stopping::stopping(model, &cond, rps_astern)?;
+            let svg_text = output
+                .svg
+                .as_ref()
+                .map(|_| svg::stopping_svg(&run, &result));
+            finish(&output, &run, svg_text, &result, &result.imo, || {
+                let l = result.length_m;
+                vec![
+                    (
+                        "track reach",
+                        format!(
+                            "{:.2} m  ({:.3} L)",
+                            result.track_reach_m,
+                            result.track_reach_m / l
+                        ),
+                    ),
+                    (
+                        "head reach",
+                        format!(
+                            "{:.2} m  ({:.3} L)",
+                            result.head_reach_m,
+                            result.head_reach_m / l
+                        ),
+                    ),
+                    (
+                        "lateral deviation",
+                        format!("{:.2} m", result.lateral_deviation_m),
+                    ),
+                    ("stopping time", format!("{:.1} s", result.stopping_time_s)),
+                    ("astern revolutions", format!("{} rps", result.rps_astern)),
+                    ("approach", approach(&result.approach_speed_mps, result.rps)),
+                ]
+            })
+        }
+        ManoeuvreCommand::Speed {
+            ship,
+            rps,
+            json,
+            ships_dir,
+        } => {
+            let model = registry(ships_dir.as_ref())?.resolve(&ship)?;
+            let result = speed::speed(&model, rps)?;
+            if json {
+                println!("{}", serde_json::to_string(&result)?);
+            } else {
+                println!(
+                    "{} at {} rps: steady speed {:.5} m/s (Fn {:.4})",
+                    result.ship, result.rps, result.speed_mps, result.froude_number
+                );
+            }
+            Ok(())
+        }
+    }
+}
+
+fn setup(
+    common: &Common,
+) -> anyhow::Result<(std::sync::Arc<crate::physics::ShipModel>, Conditions)> {
+    let model = registry(common.ships_dir.as_ref())?.resolve(&common.ship)?;
+    let cond = Conditions {
+        rps: common.rps,
+        dt_s: common.dt,
+        ..Conditions::default()
+    };
+    Ok((model, cond))
+}
+
+fn approach(speed: &f64, rps: f64) -> String {
+    format!("{speed:.4} m/s at {rps} rps")
+}
+
+/// Writes the requested files and prints the result.
+fn finish<T: Serialize>(
+    output: &Output,
+    run: &Run,
+    svg_text: Option<String>,
+    result: &T,
+    imo: &[Criterion],
+    rows: impl FnOnce() -> Vec<(&'static str, String)>,
+) -> anyhow::Result<()> {
+    if let Some(path) = &output.csv {
+        write(path, &to_csv(&run.samples))?;
+    }
+    if let (Some(path), Some(text)) = (&output.svg, svg_text) {
+        write(path, &text)?;
+    }
+    if output.json {
+        println!("{}", serde_json::to_string(result)?);
+        return Ok(());
+    }
+    println!("{} ({})", run.model.spec.name, run.model.id());
+    for (name, value) in rows() {
+        println!("  {name:<24} {value}");
+    }
+    if imo.is_empty() {
+        println!("  IMO criteria: none apply to this manoeuvre");
+    }
+    for c in imo {
+        println!(
+            "  IMO {:<20} {:.3} {} (limit {} {})  {}",
+            c.name,
+            c.value,
+            c.unit,
+            c.limit,
+            c.unit,
+            if c.pass { "PASS" } else { "FAIL" }
+        );
+    }
+    Ok(())
+}
+
+fn write(path: &Path, text: &str) -> anyhow::Result<()> {
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
 }

@@ -1,1 +1,56 @@
-//! The standard IMO manoeuvres run offline on the physics.
+//! The standard manoeuvres of IMO MSC.137(76) / MSC/Circ.1053, run offline on the physics.
+//!
+//! Each manoeuvre starts from the standard approach (steady straight running at the given
+//! revolutions, v = r = 0, heading north, at the origin), gives its orders at t = 0 and
+//! measures the track of the model's origin (the CG for the paper's model, midship for the
+//! MMG standard model), with crossings interpolated between integrator steps. Orders that
+//! depend on the ship's response (a zigzag's rudder reversals, the stop) are timed exactly
+//! by splitting the step at the event, so the figures do not depend on the step grid.
+
+pub mod imo;
+pub mod run;
+pub mod speed;
+pub mod stopping;
+pub mod svg;
+pub mod trace;
+pub mod turning;
+pub mod zigzag;
+
+use crate::physics::{Environment, DEFAULT_DT_S};
+
+/// What every manoeuvre shares: the approach revolutions, the surroundings, the step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Conditions {
+    /// Approach revolutions; `None` takes the ship's own approach condition.
+    pub rps: Option<f64>,
+    pub env: Environment,
+    pub dt_s: f64,
+}
+
+impl Default for Conditions {
+    fn default() -> Self {
+        Conditions {
+            rps: None,
+            env: Environment::CALM,
+            dt_s: DEFAULT_DT_S,
+        }
+    }
+}
+
+/// Why a manoeuvre could not be run or measured.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ManoeuvreError {
+    #[error("{field}: {reason}")]
+    Input { field: &'static str, reason: String },
+    #[error("{0}")]
+    NotReached(String),
+    #[error("the physics produced a non-finite state at t = {0:.2} s")]
+    NonFinite(f64),
+}
+
+pub(crate) fn input_error(field: &'static str, reason: impl Into<String>) -> ManoeuvreError {
+    ManoeuvreError::Input {
+        field,
+        reason: reason.into(),
+    }
+}

@@ -30,3 +30,16 @@ pub fn clamp_abs(x: f64, limit: f64) -> f64 {
 pub fn drift_angle(u: f64, v: f64) -> f64 {
     libm::atan2(-v, u)
 }
+
+/// The yaw-rate term rL the hull polynomials see, held at |r′| ≤ `max_r` (so |rL| ≤
+/// max_r·U), and the cross-flow moment that damps the excess (both model families).
+///
+/// Returns `(rl_s, n_excess)` where `n_excess` multiplies ½ρL²d.
+#[inline]
+pub fn yaw_rate_split(rl: f64, speed: f64, max_r: f64, crossflow_cd: f64) -> (f64, f64) {
+    let rl_s = saturated_ratio(rl, speed, max_r) * speed;
+    let rl_s = if rl_s.abs() < rl.abs() { rl_s } else { rl };
+    // ∫ x·(xr)|xr| dx over the length: r|r|L⁴/32.
+    let excess = -(crossflow_cd / 32.0) * (rl * rl.abs() - rl_s * rl_s.abs());
+    (rl_s, excess)
+}

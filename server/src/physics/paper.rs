@@ -26,7 +26,7 @@
 //! revolutions use the minimal defined model of mmg-notes §4.4, whose constants live in
 //! the ship file's `[low_speed]` table.
 
-use super::kinematics::{clamp_abs, drift_angle, saturated_ratio};
+use super::kinematics::{clamp_abs, drift_angle, saturated_ratio, yaw_rate_split};
 use super::spec::{GammaRule, LowSpeed, PaperCoefficients, Particulars, SlipForm};
 
 /// The paper's model with every dimensional constant precomputed.
@@ -54,6 +54,8 @@ pub struct PaperModel {
     /// Saturation of v′ + x′_P r′ at the wake parabola's vertex τ/(2|C′_P|).
     wake_arg_max: f64,
     max_drift_rad: f64,
+    max_yaw_rate: f64,
+    crossflow_cd: f64,
     astern_thrust_ratio: f64,
     reversed_flow_factor: f64,
 }
@@ -98,6 +100,8 @@ impl PaperModel {
             eta: dp / p.rudder_height_m,
             wake_arg_max: c.tau / (2.0 * c.c_p.abs()),
             max_drift_rad: low.max_polynomial_drift_deg.to_radians(),
+            max_yaw_rate: low.max_polynomial_yaw_rate,
+            crossflow_cd: low.crossflow_drag_coefficient,
             astern_thrust_ratio: low.astern_thrust_ratio,
             reversed_flow_factor: low.reversed_flow_rudder_factor,
         }
@@ -146,13 +150,16 @@ impl PaperModel {
     }
 
     /// Eq. 3 multiplied out by U², so that every term is finite at U = 0: U²r′ = rLU,
-    /// U²r′² = (rL)², U²βr′ = βrLU, U²βr′² = β(rL)².
+    /// U²r′² = (rL)², U²βr′ = βrLU, U²βr′² = β(rL)². Drift and yaw rate are held at the
+    /// edge of the fitted range (`[low_speed]`), and yaw beyond it is damped by cross-flow
+    /// drag, so that a ship turning on the spot slows its turn.
     fn hull_ahead(&self, u: f64, v: f64, r: f64) -> Forces {
         let c = &self.c;
         let u2 = u * u + v * v;
         let speed = u2.sqrt();
         let b = clamp_abs(drift_angle(u, v), self.max_drift_rad);
-        let rl = r * self.length;
+        let (rl, n_crossflow) =
+            yaw_rate_split(r * self.length, speed, self.max_yaw_rate, self.crossflow_cd);
         // Products of the primed variables, each already multiplied by U².
         let b_u2 = b * u2;
         let r_u2 = rl * speed;
@@ -174,7 +181,8 @@ impl PaperModel {
             + c.n_bb * b * b.abs() * u2
             + c.n_rr * rl * rl.abs()
             + c.n_bbr * b * b * r_u2
-            + c.n_brr * b * rr_u2;
+            + c.n_brr * b * rr_u2
+            + n_crossflow;
         Forces {
             x: self.half_rho_l_d * x,
             y: self.half_rho_l_d * y,

@@ -76,9 +76,13 @@ pub struct LowSpeed {
     /// Drift angle beyond which the hull polynomials are not extrapolated, degrees. The
     /// fits cover small drift; their quartic terms grow without physical meaning beyond.
     pub max_polynomial_drift_deg: f64,
-    /// Largest |r′| fed to the factor of the cubic hull terms that would otherwise divide
-    /// by U (MMG standard only); above the fitted range, below any manoeuvre's r′.
-    pub max_cubic_yaw_rate: f64,
+    /// Largest |r′| = |r|L/U fed to the hull polynomials. Near rest r′ grows without
+    /// bound and the fits mean nothing there (the paper's N′_rr r′|r′| even drives a
+    /// spinning ship); above every manoeuvre's r′ (≈ 1 in a 35° turn).
+    pub max_polynomial_yaw_rate: f64,
+    /// Cross-flow drag coefficient of the hull sections, damping the part of the yaw rate
+    /// beyond `max_polynomial_yaw_rate`: N = −½ρdC_D L⁴/32 (r|r| − r_s|r_s|).
+    pub crossflow_drag_coefficient: f64,
 }
 
 impl Default for LowSpeed {
@@ -87,7 +91,8 @@ impl Default for LowSpeed {
             astern_thrust_ratio: 0.7,
             reversed_flow_rudder_factor: 0.5,
             max_polynomial_drift_deg: 40.0,
-            max_cubic_yaw_rate: 1.5,
+            max_polynomial_yaw_rate: 1.5,
+            crossflow_drag_coefficient: 0.8,
         }
     }
 }
@@ -286,8 +291,12 @@ impl ShipSpec {
                 self.low_speed.max_polynomial_drift_deg,
             ),
             (
-                "low_speed.max_cubic_yaw_rate",
-                self.low_speed.max_cubic_yaw_rate,
+                "low_speed.max_polynomial_yaw_rate",
+                self.low_speed.max_polynomial_yaw_rate,
+            ),
+            (
+                "low_speed.crossflow_drag_coefficient",
+                self.low_speed.crossflow_drag_coefficient,
             ),
         ];
         for (key, value) in positive {

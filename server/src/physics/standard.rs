@@ -11,12 +11,13 @@
 //!   low-speed form of the Osaka code, v_R = Uγ_Rβ_R with β_R = β − l′_R r′ and γ_R = γ_R⁺
 //!   for β_R > 0, γ_R⁻ otherwise; F_N = ½ρA_R f_α U_R² sin α_R, α_R = δ − atan(v_R/u_R).
 //!
-//! Low speed (mmg-notes §4.1): with v′ bounded by 1, every term multiplied out by U² is
-//! finite at U = 0 except U²r′³ = (rL)²r′, whose last factor r′ is taken saturated at
-//! `low_speed.max_cubic_yaw_rate` (exact within any manoeuvre's range). Astern and reversed revolutions use the minimal
+//! Low speed (mmg-notes §4.1): every hull term is multiplied out by U², v′ is bounded by 1
+//! and held at the fitted drift, and r′ is held at `low_speed.max_polynomial_yaw_rate`
+//! (above any manoeuvre's r′), which makes the cubic U²r′³ = (rL)²r′ finite at U = 0;
+//! yaw beyond that is damped by cross-flow drag, as for the paper's model. Astern and reversed revolutions use the minimal
 //! model of mmg-notes §4.4, as for the paper's model.
 
-use super::kinematics::{clamp_abs, drift_angle, saturated_ratio};
+use super::kinematics::{clamp_abs, drift_angle, saturated_ratio, yaw_rate_split};
 use super::paper::Forces;
 use super::spec::{LowSpeed, Particulars, StandardCoefficients};
 
@@ -37,7 +38,8 @@ pub struct StandardModel {
     rudder_scale: f64,
     eta: f64,
     max_drift_sin: f64,
-    max_cubic_r: f64,
+    max_yaw_rate: f64,
+    crossflow_cd: f64,
     astern_thrust_ratio: f64,
     reversed_flow_factor: f64,
 }
@@ -74,7 +76,8 @@ impl StandardModel {
             rudder_scale: 0.5 * rho * p.rudder_area_m2 * c.f_alpha,
             eta: dp / p.rudder_height_m,
             max_drift_sin: libm::sin(low.max_polynomial_drift_deg.to_radians()),
-            max_cubic_r: low.max_cubic_yaw_rate,
+            max_yaw_rate: low.max_polynomial_yaw_rate,
+            crossflow_cd: low.crossflow_drag_coefficient,
             astern_thrust_ratio: low.astern_thrust_ratio,
             reversed_flow_factor: low.reversed_flow_rudder_factor,
         }
@@ -131,9 +134,10 @@ impl StandardModel {
         let speed = u2.sqrt();
         // v′ = v/U is at most 1 in magnitude; beyond the fitted drift it is held.
         let vp = clamp_abs(saturated_ratio(v, speed, 1.0), self.max_drift_sin);
-        let rl = r * self.length;
-        // The one saturated factor r′, for U²r′³ = (rL)²r′.
-        let rs = saturated_ratio(rl, speed, self.max_cubic_r);
+        let (rl, n_crossflow) =
+            yaw_rate_split(r * self.length, speed, self.max_yaw_rate, self.crossflow_cd);
+        // r′ itself, for U²r′³ = (rL)²r′; bounded by the hold above.
+        let rs = saturated_ratio(rl, speed, self.max_yaw_rate);
         let v_u2 = vp * u2;
         let r_u2 = rl * speed;
         let rr_u2 = rl * rl;
@@ -153,7 +157,8 @@ impl StandardModel {
             + c.n_vvv * vp * vp * v_u2
             + c.n_vvr * vp * vp * r_u2
             + c.n_vrr * vp * rr_u2
-            + c.n_rrr * rr_u2 * rs;
+            + c.n_rrr * rr_u2 * rs
+            + n_crossflow;
         Forces {
             x: self.half_rho_l_d * x,
             y: self.half_rho_l_d * y,

@@ -1,0 +1,141 @@
+//! The zigzag test δ/ψ: the rudder is reversed each time the heading deviation reaches ψ.
+
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use super::imo::{self, Criterion};
+use super::run::Run;
+use super::{input_error, Conditions, ManoeuvreError};
+use crate::physics::ShipModel;
+
+/// Which way the first rudder order goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Side {
+    Port,
+    Starboard,
+}
+
+impl Side {
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::Port => -1.0,
+            Side::Starboard => 1.0,
+        }
+    }
+}
+
+/// The `--json` output of `wheelhouse manoeuvre zigzag`; the first seven keys are fixed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ZigzagResult {
+    pub first_overshoot_deg: f64,
+    pub second_overshoot_deg: f64,
+    pub initial_turning_time_s: f64,
+    pub time_to_first_overshoot_s: f64,
+    pub length_m: f64,
+    pub approach_speed_mps: f64,
+    pub rps: f64,
+    pub ship: String,
+    pub rudder_deg: f64,
+    pub heading_deg: f64,
+    pub first: Side,
+    /// Track distance at the first reversal (the initial turning ability's measure).
+    pub initial_turning_distance_m: f64,
+    pub reference_point: &'static str,
+    pub imo: Vec<Criterion>,
+}
+
+/// The run stops at this reversal: enough for both overshoots and one more swing.
+const REVERSALS: usize = 4;
+const MAX_LENGTHS: f64 = 400.0;
+
+pub fn zigzag(
+    model: Arc<ShipModel>,
+    cond: &Conditions,
+    rudder_deg: f64,
+    heading_deg: f64,
+    first: Side,
+) -> Result<(ZigzagResult, Run), ManoeuvreError> {
+    let max = model.spec.limits.max_rudder_deg;
+    if !rudder_deg.is_finite() || rudder_deg <= 0.0 || rudder_deg > max {
+        return Err(input_error(
+            "rudder",
+            format!("must be in (0, {max}]° (the side is set by --first), got {rudder_deg}"),
+        ));
+    }
+    if !heading_deg.is_finite() || heading_deg <= 0.0 || heading_deg >= 90.0 {
+        return Err(input_error(
+            "heading",
+            format!("must be in (0, 90)°, got {heading_deg}"),
+        ));
+    }
+    let mut run = Run::approach(model, cond)?;
+    let delta = rudder_deg.to_radians();
+    let check = heading_deg.to_radians();
+    let side = first.sign();
+    let psi0 = run.state.psi_rad;
+    let l = run.length_m();
+    let t_max = MAX_LENGTHS * l / run.approach_speed_mps;
+
+    let mut sign = side;
+    run.controls.rudder_order_rad = sign * delta;
+    let mut reversals: Vec<(f64, f64)> = Vec::new(); // (time, distance)
+                                                     // Peak heading excess after each reversal, and when it occurred.
+    let mut peaks: Vec<(f64, f64)> = Vec::new();
+    while reversals.len() < REVERSALS && run.t < t_max {
+        let s = sign;
+        let hit = run.step_until(|st| s * (st.psi_rad - psi0) - check)?;
+        if let Some(peak) = peaks.last_mut() {
+            // After a reversal the heading swings on toward the side the rudder has just
+            // left (−sign) before it turns back: the overshoot is its extreme there.
+            let excess = -sign * (run.state.psi_rad - psi0) - check;
+            if excess > peak.0 {
+                *peak = (excess, run.t);
+            }
+        }
+        if hit {
+            reversals.push((run.t, run.distance_m));
+            sign = -sign;
+            run.controls.rudder_order_rad = sign * delta;
+            peaks.push((f64::NEG_INFINITY, run.t));
+        }
+    }
+    if reversals.len() < 3 {
+        return Err(ManoeuvreError::NotReached(format!(
+            "only {} rudder reversals within {t_max:.0} s",
+            reversals.len()
+        )));
+    }
+    let first_overshoot = peaks[0].0.to_degrees();
+    let second_overshoot = peaks[1].0.to_degrees();
+    let v = run.approach_speed_mps;
+    let initial_distance = reversals[0].1;
+    let imo = match (rudder_deg, heading_deg) {
+        (r, h) if r == 10.0 && h == 10.0 => imo::zigzag_10(
+            first_overshoot,
+            second_overshoot,
+            l / v,
+            initial_distance / l,
+        ),
+        (r, h) if r == 20.0 && h == 20.0 => imo::zigzag_20(first_overshoot),
+        _ => Vec::new(),
+    };
+    let result = ZigzagResult {
+        first_overshoot_deg: first_overshoot,
+        second_overshoot_deg: second_overshoot,
+        initial_turning_time_s: reversals[0].0,
+        time_to_first_overshoot_s: peaks[0].1,
+        length_m: l,
+        approach_speed_mps: v,
+        rps: run.rps,
+        ship: run.model.id().to_owned(),
+        rudder_deg,
+        heading_deg,
+        first,
+        initial_turning_distance_m: initial_distance,
+        reference_point: run.model.reference_point(),
+        imo,
+    };
+    Ok((result, run))
+}
