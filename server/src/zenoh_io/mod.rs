@@ -1,6 +1,28 @@
 //! The Zenoh transport: states out, helm orders in, presence by liveliness.
+//!
+//! For every ship this process owns: its state on `{prefix}/ships/{id}/state` every tick
+//! (and a queryable there answering with the latest), helm orders on
+//! `{prefix}/ships/{id}/helm` (put, or get for an acknowledgement), ship events on
+//! `{prefix}/ships/{id}/events` and a liveliness token `{prefix}/ships/{id}`. All payloads
+//! are the JSON of `client-proto`, the same as over HTTP.
+
+mod config;
+mod handle;
+mod helm;
+mod keys;
+mod latest_state;
+mod publish;
+mod ship;
+mod sink;
+mod start;
 
 use serde::{Deserialize, Serialize};
+
+pub use config::zenoh_config;
+pub use handle::ZenohHandle;
+pub use helm::ACK_TIMEOUT;
+pub use keys::Keys;
+pub use start::{start, FRAME_QUEUE};
 
 /// The `[zenoh]` table of the server configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
