@@ -1,0 +1,660 @@
+//! The MCAP recorder, read back with the `mcap` crate: every state of every ship at every
+//! tick, every order, the Foxglove channels, the fleet channels beyond the per-ship limit,
+//! files cut short by a crash, and a recorder whose directory disappears mid-run.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use client_proto::{
+    ErrorDetail, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState, ShipStatus,
+};
+use mcap::read::Options;
+use serde_json::Value;
+use wheelhouse::recorder::{self, RecorderSettings, RecorderState, Recording, SessionInfo};
+use wheelhouse::sim::messages::TickFrame;
+
+const STARTED_UNIX_NS: u64 = 1_797_149_350_000_000_000; // 2026-12-13 08:09:10 UTC
+const TICK_S: f64 = 0.1;
+
+fn scratch_dir(name: &str) -> PathBuf {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_nanos();
+    let dir = std::env::temp_dir().join(format!(
+        "wheelhouse-recorder-{name}-{}-{nanos}",
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn info() -> SessionInfo {
+    SessionInfo {
+        started_unix_ns: STARTED_UNIX_NS,
+        origin_lat_deg: 35.0,
+        origin_lon_deg: 139.7,
+        tick_hz: 10.0,
+        dt_s: 0.05,
+        version: "test".into(),
+        models: wheelhouse::ships::ShipRegistry::builtin()
+            .models()
+            .map(|m| m.spec.clone())
+            .collect(),
+    }
+}
+
+fn settings(dir: &Path, per_ship_channel_limit: usize) -> RecorderSettings {
+    RecorderSettings {
+        enabled: true,
+        dir: dir.to_owned(),
+        compression: "zstd".into(),
+        chunk_size_bytes: 8 * 1024,
+        flush_interval_s: 1.0,
+        per_ship_channel_limit,
+    }
+}
+
+fn state(id: &str, tick: u64, seq: u64) -> ShipState {
+    let t = tick as f64 * TICK_S;
+    ShipState {
+        id: id.into(),
+        model: "kvlcc2".into(),
+        tick,
+        seq,
+        sim_time_s: t,
+        wall_time_unix_ms: STARTED_UNIX_NS / 1_000_000 + tick * 100,
+        lat_deg: 35.0 + 1e-5 * t,
+        lon_deg: 139.7 + 1e-5 * seq as f64,
+        x_m: t,
+        y_m: 0.0,
+        heading_deg: 10.0,
+        u_mps: 5.0,
+        v_mps: 0.0,
+        r_degps: 0.0,
+        speed_mps: 5.0,
+        sog_kn: 9.7,
+        cog_deg: 10.0,
+        drift_deg: 0.0,
+        rudder_deg: 0.0,
+        rudder_order_deg: 0.0,
+        rps: 1.5,
+        rps_order: 1.5,
+        status: ShipStatus::Ok,
+    }
+}
+
+fn order(id: &str, tick: u64, rudder_deg: f64, source: OrderSource) -> HelmRecord {
+    let accepted = rudder_deg.abs() <= 35.0;
+    HelmRecord {
+        id: id.into(),
+        source,
+        order: HelmOrder {
+            rudder_deg: Some(rudder_deg),
+            rps: None,
+        },
+        accepted,
+        error: (!accepted).then(|| ErrorDetail {
+            code: "out_of_range".into(),
+            message: "rudder beyond 35".into(),
+            field: Some("rudder_deg".into()),
+        }),
+        received_tick: tick,
+        applied_tick: accepted.then_some(tick + 1),
+        sim_time_s: tick as f64 * TICK_S,
+        wall_time_unix_ms: 0,
+    }
+}
+
+/// The synthetic session: `a` and `b` from the start, `c`, `d`, `e` from tick 5, `b` removed
+/// after tick 11, orders from every source (one for a ship that does not exist), events.
+struct Script {
+    ticks: u64,
+    /// (id, first tick, last tick)
+    lives: Vec<(&'static str, u64, u64)>,
+    orders: usize,
+    events: usize,
+}
+
+fn script() -> Script {
+    Script {
+        ticks: 30,
+        lives: vec![
+            ("a", 0, 29),
+            ("b", 0, 11),
+            ("c", 5, 29),
+            ("d", 5, 29),
+            ("e", 5, 29),
+        ],
+        orders: 5,
+        events: 2,
+    }
+}
+
+fn frames(script: &Script) -> Vec<TickFrame> {
+    (0..script.ticks)
+        .map(|tick| {
+            let states = script
+                .lives
+                .iter()
+                .filter(|(_, first, last)| (*first..=*last).contains(&tick))
+                .map(|(id, first, _)| state(id, tick, tick - first))
+                .collect();
+            let mut frame = TickFrame {
+                tick,
+                sim_time_s: tick as f64 * TICK_S,
+                wall_time_unix_ms: STARTED_UNIX_NS / 1_000_000 + tick * 100,
+                states,
+                last: tick + 1 == script.ticks,
+                ..TickFrame::default()
+            };
+            match tick {
+                3 => {
+                    frame.helm.push(order("a", 2, 10.0, OrderSource::Http));
+                    frame.helm.push(order("a", 2, 40.0, OrderSource::Zenoh));
+                    frame.events.push(ShipEvent {
+                        id: "a".into(),
+                        kind: "order_rejected".into(),
+                        message: "rudder beyond 35".into(),
+                        tick: 3,
+                        error: None,
+                    });
+                }
+                8 => {
+                    frame.helm.push(order("d", 7, -20.0, OrderSource::Zenoh));
+                    frame.helm.push(order("ghost", 7, 5.0, OrderSource::Http));
+                }
+                12 => {
+                    frame.removed.push("b".into());
+                    frame.events.push(ShipEvent {
+                        id: "b".into(),
+                        kind: "removed".into(),
+                        message: "removed over HTTP".into(),
+                        tick: 12,
+                        error: None,
+                    });
+                }
+                20 => frame.helm.push(order("c", 19, 35.0, OrderSource::Scenario)),
+                _ => {}
+            }
+            frame
+        })
+        .collect()
+}
+
+struct Read {
+    topic: String,
+    schema: String,
+    sequence: u32,
+    log_time: u64,
+    publish_time: u64,
+    json: Value,
+}
+
+/// Every message of a file, in file order, and the error that stopped the reading, if any.
+/// `lenient` reads a file with no end (a crashed recording) as far as it goes.
+fn read_messages(bytes: &[u8], lenient: bool) -> (Vec<Read>, Option<String>) {
+    let mut out = Vec::new();
+    let stream = if lenient {
+        mcap::MessageStream::new_with_options(bytes, Options::IgnoreEndMagic.into())
+    } else {
+        mcap::MessageStream::new(bytes)
+    }
+    .unwrap();
+    for message in stream {
+        match message {
+            Ok(m) => out.push(Read {
+                topic: m.channel.topic.clone(),
+                schema: m
+                    .channel
+                    .schema
+                    .as_ref()
+                    .map(|s| s.name.clone())
+                    .unwrap_or_default(),
+                sequence: m.sequence,
+                log_time: m.log_time,
+                publish_time: m.publish_time,
+                json: serde_json::from_slice(&m.data).unwrap(),
+            }),
+            Err(e) => return (out, Some(e.to_string())),
+        }
+    }
+    (out, None)
+}
+
+fn by_topic(messages: &[Read]) -> BTreeMap<&str, Vec<&Read>> {
+    let mut topics: BTreeMap<&str, Vec<&Read>> = BTreeMap::new();
+    for m in messages {
+        topics.entry(&m.topic).or_default().push(m);
+    }
+    topics
+}
+
+/// Every (tick, seq) recorded for each ship, from its own channel or the fleet channel.
+fn states_per_ship(messages: &[Read]) -> HashMap<String, Vec<(u64, u64)>> {
+    let mut ships: HashMap<String, Vec<(u64, u64)>> = HashMap::new();
+    let mut push = |s: &Value| {
+        ships
+            .entry(s["id"].as_str().unwrap().to_owned())
+            .or_default()
+            .push((s["tick"].as_u64().unwrap(), s["seq"].as_u64().unwrap()));
+    };
+    for m in messages {
+        match m.schema.as_str() {
+            recorder::SHIP_STATE => push(&m.json),
+            recorder::FLEET_STATE => m.json["states"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .for_each(&mut push),
+            _ => {}
+        }
+    }
+    ships
+}
+
+/// Checks a JSON value against the parts of a JSON schema the Foxglove schemas use:
+/// `required`, `type`, nested `properties` and array `items`, `minItems`/`maxItems`.
+fn check_schema(value: &Value, schema: &Value, path: &str) -> Result<(), String> {
+    if let Some(t) = schema["type"].as_str() {
+        let ok = match t {
+            "object" => value.is_object(),
+            "array" => value.is_array(),
+            "string" => value.is_string(),
+            "number" => value.is_number(),
+            "integer" => value.is_u64() || value.is_i64(),
+            "boolean" => value.is_boolean(),
+            _ => true,
+        };
+        if !ok {
+            return Err(format!("{path}: expected {t}, got {value}"));
+        }
+    }
+    if let Some(options) = schema["oneOf"].as_array() {
+        if !options.iter().any(|o| o["const"] == *value) {
+            return Err(format!("{path}: {value} is none of the allowed constants"));
+        }
+    }
+    for required in schema["required"].as_array().into_iter().flatten() {
+        let name = required.as_str().unwrap();
+        if value.get(name).is_none() {
+            return Err(format!("{path}: missing required {name}"));
+        }
+    }
+    if let Some(properties) = schema["properties"].as_object() {
+        for (name, sub) in properties {
+            if let Some(v) = value.get(name) {
+                check_schema(v, sub, &format!("{path}.{name}"))?;
+            }
+        }
+    }
+    if let (Some(items), Some(array)) = (schema.get("items"), value.as_array()) {
+        if let Some(min) = schema["minItems"].as_u64() {
+            if (array.len() as u64) < min {
+                return Err(format!("{path}: fewer than {min} items"));
+            }
+        }
+        if let Some(max) = schema["maxItems"].as_u64() {
+            if (array.len() as u64) > max {
+                return Err(format!("{path}: more than {max} items"));
+            }
+        }
+        for (i, v) in array.iter().enumerate() {
+            check_schema(v, items, &format!("{path}[{i}]"))?;
+        }
+    }
+    Ok(())
+}
+
+/// Everything a complete recording of [`script`] must hold.
+fn check_complete_recording(bytes: &[u8], script: &Script) {
+    let (messages, error) = read_messages(bytes, false);
+    assert_eq!(error, None);
+    let topics = by_topic(&messages);
+
+    // Every state of every ship, contiguous seq, once per tick of its life.
+    let ships = states_per_ship(&messages);
+    assert_eq!(ships.len(), script.lives.len());
+    for (id, first, last) in &script.lives {
+        let recorded = &ships[*id];
+        let expected: Vec<(u64, u64)> = (*first..=*last).map(|t| (t, t - first)).collect();
+        assert_eq!(recorded, &expected, "states of {id}");
+    }
+
+    // Limit 3: a, b, c have their own channels (c arrives mid-run); d and e share the fleet.
+    for id in ["a", "b", "c"] {
+        assert!(topics.contains_key(format!("/ships/{id}/state").as_str()));
+        assert!(topics.contains_key(format!("/ships/{id}/location").as_str()));
+    }
+    for id in ["d", "e"] {
+        assert!(!topics.contains_key(format!("/ships/{id}/state").as_str()));
+    }
+    let fleet = &topics["/fleet/state"];
+    assert_eq!(fleet.len(), 25);
+    let geojson = &topics["/fleet/geojson"];
+    assert_eq!(geojson.len(), 25);
+    for m in geojson {
+        assert_eq!(m.schema, recorder::GEOJSON);
+        let collection: Value = serde_json::from_str(m.json["geojson"].as_str().unwrap()).unwrap();
+        assert_eq!(collection["type"], "FeatureCollection");
+        let names: Vec<&str> = collection["features"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|f| f["properties"]["name"].as_str().unwrap())
+            .collect();
+        assert_eq!(names, ["d", "e"]);
+    }
+
+    // Sequence numbers count per channel from 0; log time is start + sim time.
+    for (topic, list) in &topics {
+        let sequences: Vec<u32> = list.iter().map(|m| m.sequence).collect();
+        let expected: Vec<u32> = (0..list.len() as u32).collect();
+        assert_eq!(sequences, expected, "sequence numbers of {topic}");
+        for m in list {
+            assert_eq!(m.log_time, m.publish_time);
+            if let Some(sim) = m.json.get("sim_time_s").and_then(Value::as_f64) {
+                let expected = STARTED_UNIX_NS + (sim * 1e9).round() as u64;
+                assert_eq!(m.log_time, expected, "log time on {topic}");
+            }
+        }
+    }
+
+    // The LocationFix messages follow the official schema.
+    let summary = mcap::Summary::read(bytes).unwrap().expect("a summary");
+    let fix_schema = summary
+        .schemas
+        .values()
+        .find(|s| s.name == recorder::LOCATION_FIX)
+        .unwrap();
+    assert_eq!(fix_schema.encoding, "jsonschema");
+    let fix_schema: Value = serde_json::from_slice(&fix_schema.data).unwrap();
+    let fixes = &topics["/ships/a/location"];
+    assert_eq!(fixes.len(), 30);
+    for m in fixes {
+        assert_eq!(m.schema, recorder::LOCATION_FIX);
+        check_schema(&m.json, &fix_schema, "LocationFix").unwrap();
+        let stamp = m.json["timestamp"]["sec"].as_u64().unwrap() * 1_000_000_000
+            + m.json["timestamp"]["nsec"].as_u64().unwrap();
+        assert_eq!(stamp, m.log_time);
+    }
+    // A message missing a required field would be caught.
+    let mut broken = fixes[0].json.clone();
+    broken
+        .as_object_mut()
+        .unwrap()
+        .remove("position_covariance_type");
+    assert!(check_schema(&broken, &fix_schema, "LocationFix").is_err());
+
+    // Every order, on its ship's channel, the fleet's, or the session's for unknown ships.
+    let a_orders = &topics["/ships/a/helm"];
+    assert_eq!(a_orders.len(), 2);
+    assert_eq!(a_orders[0].json["source"], "http");
+    assert_eq!(a_orders[0].json["accepted"], true);
+    assert_eq!(a_orders[0].json["applied_tick"], 3);
+    assert_eq!(a_orders[1].json["source"], "zenoh");
+    assert_eq!(a_orders[1].json["accepted"], false);
+    assert_eq!(a_orders[1].json["error"]["code"], "out_of_range");
+    assert!(a_orders[1].json.get("applied_tick").is_none());
+    assert_eq!(topics["/fleet/helm"][0].json["id"], "d");
+    assert_eq!(topics["/session/helm"][0].json["id"], "ghost");
+    assert_eq!(topics["/ships/c/helm"][0].json["source"], "scenario");
+    let orders: usize = topics
+        .iter()
+        .filter(|(_, l)| l[0].schema == recorder::HELM_RECORD)
+        .map(|(_, l)| l.len())
+        .sum();
+    assert_eq!(orders, script.orders);
+    assert_eq!(topics["/session/events"].len(), script.events);
+
+    // The summary agrees with the stream, and the session is described.
+    let stats = summary.stats.as_ref().unwrap();
+    assert_eq!(stats.message_count, messages.len() as u64);
+    assert!(stats.chunk_count > 1, "small chunks were asked for");
+    let names: Vec<&str> = summary
+        .metadata_indexes
+        .iter()
+        .map(|m| m.name.as_str())
+        .collect();
+    assert!(names.contains(&recorder::SESSION_METADATA));
+    let session_index = summary
+        .metadata_indexes
+        .iter()
+        .find(|m| m.name == recorder::SESSION_METADATA)
+        .unwrap();
+    let session = mcap::read::metadata(bytes, session_index).unwrap();
+    assert_eq!(session.metadata["tick_hz"], "10");
+    assert_eq!(session.metadata["version"], "test");
+    assert_eq!(
+        session.metadata["started_unix_ns"],
+        STARTED_UNIX_NS.to_string()
+    );
+    let kvlcc2 = summary
+        .metadata_indexes
+        .iter()
+        .find(|m| m.name == format!("{}kvlcc2", recorder::MODEL_METADATA_PREFIX))
+        .expect("the kvlcc2 model's parameters");
+    let kvlcc2 = mcap::read::metadata(bytes, kvlcc2).unwrap();
+    let spec: Value = serde_json::from_str(&kvlcc2.metadata["spec"]).unwrap();
+    assert!(spec["particulars"]["length_m"].as_f64().unwrap() > 300.0);
+}
+
+#[test]
+fn recording_holds_every_state_order_and_event() {
+    let dir = scratch_dir("sync");
+    let path = dir.join("manoeuvre.mcap");
+    let script = script();
+    let mut recording = Recording::create(&path, &settings(&dir, 3), &info()).unwrap();
+    for frame in frames(&script) {
+        recording.write_frame(&frame).unwrap();
+    }
+    let report = recording.finish().unwrap();
+    assert_eq!(report.path, path);
+    assert_eq!(report.frames, script.ticks);
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(report.bytes, bytes.len() as u64);
+    check_complete_recording(&bytes, &script);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn every_compression_reads_back() {
+    for compression in ["lz4", "none"] {
+        let dir = scratch_dir(compression);
+        let path = dir.join("x.mcap");
+        let mut settings = settings(&dir, 3);
+        settings.compression = compression.into();
+        let script = script();
+        let mut recording = Recording::create(&path, &settings, &info()).unwrap();
+        for frame in frames(&script) {
+            recording.write_frame(&frame).unwrap();
+        }
+        recording.finish().unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        check_complete_recording(&bytes, &script);
+        let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+        let expected = if compression == "none" {
+            ""
+        } else {
+            compression
+        };
+        assert!(summary
+            .chunk_indexes
+            .iter()
+            .all(|c| c.compression == expected));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+    let dir = scratch_dir("bad-compression");
+    let mut settings = settings(&dir, 3);
+    settings.compression = "gzip".into();
+    assert!(Recording::create(&dir.join("x.mcap"), &settings, &info()).is_err());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn live_recorder_names_its_file_and_records_through_the_sink() {
+    let dir = scratch_dir("live").join("recordings");
+    let script = script();
+    let (mut sink, handle) = recorder::start(&settings(&dir, 3), info()).unwrap();
+    let path = handle.path().to_owned();
+    assert_eq!(path.file_name().unwrap(), "wheelhouse-20261213-080910.mcap");
+    for frame in frames(&script) {
+        // The queue is deeper than the script: nothing may be refused.
+        assert!(sink.offer(Arc::new(frame)));
+    }
+    let report = handle.join().unwrap();
+    assert_eq!(report.path, path);
+    assert_eq!(report.frames, script.ticks);
+    check_complete_recording(&std::fs::read(&path).unwrap(), &script);
+
+    // A second run started in the same second never overwrites the first.
+    let (sink2, handle2) = recorder::start(&settings(&dir, 3), info()).unwrap();
+    assert_eq!(
+        handle2.path().file_name().unwrap(),
+        "wheelhouse-20261213-080910-1.mcap"
+    );
+    assert_eq!(handle2.status().state, RecorderState::Ok);
+    drop(sink2); // a closed sink finishes the file like a last frame
+    let report2 = handle2.join().unwrap();
+    assert_eq!(report2.messages, 0);
+    assert!(mcap::Summary::read(&std::fs::read(&report2.path).unwrap())
+        .unwrap()
+        .is_some());
+    check_complete_recording(&std::fs::read(&path).unwrap(), &script);
+    std::fs::remove_dir_all(dir.parent().unwrap()).unwrap();
+}
+
+#[test]
+fn a_file_cut_short_keeps_its_complete_chunks() {
+    let dir = scratch_dir("cut");
+    let path = dir.join("full.mcap");
+    let script = script();
+    let mut settings = settings(&dir, 3);
+    settings.chunk_size_bytes = 2048;
+    let mut recording = Recording::create(&path, &settings, &info()).unwrap();
+    for frame in frames(&script) {
+        recording.write_frame(&frame).unwrap();
+    }
+    recording.finish().unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    assert!(summary.chunk_indexes.len() >= 4);
+
+    // Cut in the middle of the data section, as a crash would.
+    let cut =
+        summary.chunk_indexes[summary.chunk_indexes.len() / 2].chunk_start_offset as usize + 10;
+    let truncated = &bytes[..cut];
+    assert!(
+        mcap::Summary::read(truncated).is_err()
+            || mcap::Summary::read(truncated).unwrap().is_none()
+    );
+    let complete_chunks: usize = summary
+        .chunk_indexes
+        .iter()
+        .filter(|c| (c.chunk_start_offset + c.chunk_length) as usize <= cut)
+        .map(|c| summary.stream_chunk(&bytes, c).unwrap().count())
+        .sum();
+    let (recovered, error) = read_messages(truncated, true);
+    assert!(error.is_some(), "the cut must be noticed");
+    assert!(complete_chunks > 0);
+    assert_eq!(recovered.len(), complete_chunks);
+    // What is recovered is a prefix of every ship's states: no gap inside.
+    for (id, ticks) in states_per_ship(&recovered) {
+        let first = ticks[0].1;
+        assert_eq!(first, 0, "{id} starts at seq 0");
+        for (i, (_, seq)) in ticks.iter().enumerate() {
+            assert_eq!(*seq, i as u64, "{id} has no gap");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_killed_recorder_loses_only_what_was_not_yet_due_for_flushing() {
+    let dir = scratch_dir("killed");
+    let path = dir.join("killed.mcap");
+    let mut settings = settings(&dir, 3);
+    settings.flush_interval_s = 0.2;
+    settings.chunk_size_bytes = 1 << 20; // only the timer closes chunks here
+    let script = script();
+    let frames = frames(&script);
+    let mut recording = Recording::create(&path, &settings, &info()).unwrap();
+    for frame in &frames[..10] {
+        recording.write_frame(frame).unwrap();
+    }
+    std::thread::sleep(Duration::from_millis(250));
+    // The first frame after the interval closes the chunk holding frames 0..=10.
+    recording.write_frame(&frames[10]).unwrap();
+    for frame in &frames[11..16] {
+        recording.write_frame(frame).unwrap();
+    }
+    // A crash: no finish, no drop, the write buffer is lost with the process.
+    std::mem::forget(recording);
+
+    let bytes = std::fs::read(&path).unwrap();
+    let (recovered, _) = read_messages(&bytes, true);
+    let ships = states_per_ship(&recovered);
+    assert_eq!(ships["a"].len(), 11, "ticks 0..=10 of a survive");
+    assert_eq!(ships["a"].last().unwrap().0, 10);
+    assert_eq!(ships["b"].len(), 11);
+    assert_eq!(ships["c"].len(), 6, "c exists from tick 5");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_removed_directory_fails_the_recorder_without_stopping_it() {
+    let root = scratch_dir("removed");
+    let dir = root.join("recordings");
+    let mut settings = settings(&dir, 3);
+    settings.flush_interval_s = 0.05;
+    let (mut sink, handle) = recorder::start(&settings, info()).unwrap();
+    let frames = frames(&script());
+    assert!(sink.offer(Arc::new(frames[0].clone())));
+    std::fs::remove_dir_all(&root).unwrap();
+
+    let deadline = Instant::now() + Duration::from_secs(10);
+    let mut offered = 1;
+    while handle.status().state != RecorderState::Failed {
+        assert!(Instant::now() < deadline, "the recorder never noticed");
+        let mut frame = frames[offered % 20].clone();
+        frame.last = false;
+        assert!(
+            sink.offer(Arc::new(frame)),
+            "a failed recorder still drains"
+        );
+        offered += 1;
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let status = handle.status();
+    assert!(status.last_error.as_deref().unwrap().contains("removed"));
+    // Frames keep being taken (and counted) after the failure.
+    for _ in 0..5 {
+        let mut frame = frames[1].clone();
+        frame.last = false;
+        assert!(sink.offer(Arc::new(frame)));
+    }
+    let mut last = frames[2].clone();
+    last.last = true;
+    assert!(sink.offer(Arc::new(last)));
+    let result = handle.join();
+    assert!(result.is_err());
+    assert!(format!("{:#}", result.unwrap_err()).contains("removed"));
+    assert!(!root.exists());
+}
+
+#[test]
+fn a_full_disk_is_an_error_not_a_panic() {
+    let full = Path::new("/dev/full");
+    assert!(full.exists(), "this test needs /dev/full");
+    let dir = scratch_dir("full");
+    let error = Recording::create(full, &settings(&dir, 3), &info())
+        .err()
+        .expect("ENOSPC");
+    assert!(
+        format!("{error:#}").to_lowercase().contains("space"),
+        "{error:#}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
