@@ -1,1 +1,252 @@
 //! Assembling a running server: tick loop, transports and recorder, started and stopped together.
+//!
+//! Start order: the HTTP listener is bound first (a port already taken fails before
+//! anything else starts), then Zenoh and the recorder, whose sinks go to the tick loop,
+//! then the loop's clock, then the HTTP API. Shutdown runs the other way round so that
+//! nothing is lost: HTTP stops taking requests, the loop runs its last tick (applying
+//! every order it accepted) and hands that frame to every sink, Zenoh closes, and the
+//! recorder finishes its file.
+
+use std::net::SocketAddr;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use anyhow::Context as _;
+use tokio::sync::{oneshot, watch};
+use tokio::task::JoinHandle;
+
+use crate::config::ServerConfig;
+use crate::http::{self, ApiState, StatusFn};
+use crate::recorder::{self, RecorderHandle, SessionInfo};
+use crate::sim::messages::{FrameSink, Requests, TickFrame};
+use crate::sim::{SimHandle, SimStats, Simulation};
+use crate::zenoh_io::{self, ZenohHandle};
+
+/// How long in-flight HTTP requests get to finish at shutdown.
+const HTTP_DRAIN: Duration = Duration::from_secs(5);
+
+/// A server started by [`start`]; stop it with [`RunningServer::shutdown`].
+pub struct RunningServer {
+    /// The address the HTTP API is bound to (the real port when configured with 0).
+    pub http_addr: SocketAddr,
+    /// The Zenoh endpoints listened on; empty when Zenoh is disabled.
+    pub zenoh_endpoints: Vec<String>,
+    /// The MCAP file being written; `None` when recording is disabled.
+    pub recording: Option<PathBuf>,
+    requests: Requests,
+    latest: watch::Receiver<Arc<TickFrame>>,
+    sim: SimHandle,
+    http_stop: oneshot::Sender<()>,
+    http_task: JoinHandle<std::io::Result<()>>,
+    zenoh: Option<ZenohHandle>,
+    recorder: Arc<Mutex<Option<RecorderHandle>>>,
+}
+
+/// Starts everything `config` asks for.
+pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
+    let registry = Arc::new(config.registry()?);
+    let initial = config.initial_ships(&registry)?;
+    let sim = Simulation::new(&config.session, registry.clone(), &initial)?;
+    let schedule = sim.schedule();
+
+    let listener = tokio::net::TcpListener::bind(config.http.listen)
+        .await
+        .with_context(|| format!("http.listen: cannot listen on {}", config.http.listen))?;
+    let http_addr = listener.local_addr()?;
+    if !http_addr.ip().is_loopback() {
+        tracing::warn!(%http_addr, "the HTTP API listens beyond loopback");
+    }
+
+    let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
+    let zenoh = if config.zenoh.enabled {
+        let (sink, handle) = zenoh_io::start(&config.zenoh, sim.requests(), sim.latest())
+            .await
+            .context("zenoh")?;
+        sinks.push(sink);
+        Some(handle)
+    } else {
+        None
+    };
+    let zenoh_endpoints = zenoh
+        .as_ref()
+        .map(|z| z.listen_endpoints().to_vec())
+        .unwrap_or_default();
+
+    let recorder = if config.recording.enabled {
+        let info = SessionInfo {
+            started_unix_ns: sim.started_unix_ns(),
+            origin_lat_deg: config.session.origin_lat_deg,
+            origin_lon_deg: config.session.origin_lon_deg,
+            tick_hz: config.session.tick_hz,
+            dt_s: config.session.dt_s,
+            version: env!("CARGO_PKG_VERSION").to_owned(),
+            models: registry.models().map(|m| m.spec.clone()).collect(),
+        };
+        match recorder::start(&config.recording, info) {
+            Ok((sink, handle)) => {
+                sinks.push(sink);
+                Some(handle)
+            }
+            Err(e) => {
+                close_zenoh(zenoh).await;
+                return Err(e.context("recording"));
+            }
+        }
+    } else {
+        None
+    };
+    let recording = recorder.as_ref().map(|r| r.path().to_owned());
+
+    let requests = sim.requests();
+    let latest = sim.latest();
+    let sim = match sim.spawn(sinks) {
+        Ok(sim) => sim,
+        Err(e) => {
+            // The sinks went with the failed spawn, so the recorder is finishing already.
+            close_zenoh(zenoh).await;
+            if let Some(recorder) = recorder {
+                let _ = tokio::task::spawn_blocking(move || recorder.join()).await;
+            }
+            return Err(e);
+        }
+    };
+    let recorder = Arc::new(Mutex::new(recorder));
+
+    let mut api = ApiState::new(
+        requests.clone(),
+        latest.clone(),
+        sim.stats(),
+        &registry,
+        config.session.process_id.clone(),
+        schedule.period(),
+        config.http.body_limit_bytes,
+    );
+    api.status
+        .push(("recording", recorder_status(recorder.clone())));
+    let zenoh_info = serde_json::json!({
+        "enabled": zenoh.is_some(),
+        "listen": zenoh_endpoints,
+        "prefix": zenoh.as_ref().map(|z| z.prefix().to_owned()),
+    });
+    api.status
+        .push(("zenoh", Arc::new(move || zenoh_info.clone())));
+    let app = http::router(api);
+    let (http_stop, stopped) = oneshot::channel::<()>();
+    let http_task = tokio::spawn(async move {
+        axum::serve(listener, app)
+            .with_graceful_shutdown(async {
+                let _ = stopped.await;
+            })
+            .await
+    });
+    tracing::info!(%http_addr, ?zenoh_endpoints, ?recording, "server started");
+
+    Ok(RunningServer {
+        http_addr,
+        zenoh_endpoints,
+        recording,
+        requests,
+        latest,
+        sim,
+        http_stop,
+        http_task,
+        zenoh,
+        recorder,
+    })
+}
+
+fn recorder_status(recorder: Arc<Mutex<Option<RecorderHandle>>>) -> StatusFn {
+    Arc::new(move || {
+        let guard = recorder.lock().unwrap_or_else(|e| e.into_inner());
+        match guard.as_ref() {
+            Some(handle) => serde_json::to_value(handle.status()).unwrap_or_default(),
+            None => serde_json::json!({ "enabled": false }),
+        }
+    })
+}
+
+async fn close_zenoh(zenoh: Option<ZenohHandle>) {
+    if let Some(zenoh) = zenoh {
+        if let Err(e) = zenoh.close().await {
+            tracing::warn!("closing zenoh: {e:#}");
+        }
+    }
+}
+
+impl RunningServer {
+    /// The queue into the tick loop (what the transports use).
+    pub fn requests(&self) -> Requests {
+        self.requests.clone()
+    }
+
+    /// The latest tick frame.
+    pub fn latest(&self) -> watch::Receiver<Arc<TickFrame>> {
+        self.latest.clone()
+    }
+
+    pub fn stats(&self) -> Arc<SimStats> {
+        self.sim.stats()
+    }
+
+    pub fn recording_path(&self) -> Option<&Path> {
+        self.recording.as_deref()
+    }
+
+    /// Stops taking requests, runs the last tick, closes every transport and finishes
+    /// the recording. Every part is shut down even if an earlier one fails; the first
+    /// failure is returned.
+    pub async fn shutdown(self) -> anyhow::Result<()> {
+        let mut first_error: Option<anyhow::Error> = None;
+        let mut note = |e: anyhow::Error| {
+            tracing::error!("shutdown: {e:#}");
+            first_error.get_or_insert(e);
+        };
+
+        let _ = self.http_stop.send(());
+        let mut http_task = self.http_task;
+        match tokio::time::timeout(HTTP_DRAIN, &mut http_task).await {
+            Ok(Ok(Ok(()))) => {}
+            Ok(Ok(Err(e))) => note(anyhow::Error::from(e).context("http server")),
+            Ok(Err(e)) => note(anyhow::Error::from(e).context("http server task")),
+            Err(_) => {
+                http_task.abort();
+                tracing::warn!("HTTP requests still open after {HTTP_DRAIN:?}; dropped");
+            }
+        }
+
+        let sim = self.sim;
+        match tokio::task::spawn_blocking(move || sim.stop()).await {
+            Ok(Ok(report)) => tracing::info!(
+                tick = report.last_frame.tick,
+                late_ticks = report.stats.late_ticks,
+                "tick loop stopped"
+            ),
+            Ok(Err(e)) => note(e),
+            Err(e) => note(anyhow::Error::from(e).context("tick loop")),
+        }
+
+        if let Some(zenoh) = self.zenoh {
+            if let Err(e) = zenoh.close().await {
+                note(e.context("closing zenoh"));
+            }
+        }
+
+        let recorder = self
+            .recorder
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take();
+        if let Some(recorder) = recorder {
+            match tokio::task::spawn_blocking(move || recorder.join()).await {
+                Ok(Ok(report)) => tracing::info!(?report, "recording finished"),
+                Ok(Err(e)) => note(e.context("recording")),
+                Err(e) => note(anyhow::Error::from(e).context("recorder")),
+            }
+        }
+        match first_error {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}

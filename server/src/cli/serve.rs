@@ -1,8 +1,186 @@
-//! `wheelhouse serve`: run the simulation server.
+//! `wheelhouse serve`: run the simulation server until SIGINT or SIGTERM.
+//!
+//! The configuration is the embedded default or `--config FILE`, with the options below
+//! overriding it, so that tests and several servers side by side can each take their
+//! own ports and directories without a file of their own.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+
+use crate::config::{self, ServerConfig};
+use crate::sim::TickSchedule;
 
 #[derive(Debug, Clone, Default, clap::Args)]
-pub struct ServeArgs {}
+pub struct ServeArgs {
+    /// Configuration file (TOML); default: the embedded config/default.toml.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
+    /// HTTP listen address, e.g. 127.0.0.1:8080 (port 0: any free port).
+    #[arg(long, value_name = "ADDR")]
+    pub http: Option<SocketAddr>,
+    /// Zenoh listen endpoint, e.g. tcp/127.0.0.1:7447; repeat for several. Replaces the
+    /// configured list.
+    #[arg(long = "zenoh-listen", value_name = "ENDPOINT")]
+    pub zenoh_listen: Vec<String>,
+    /// Directory for the MCAP recording.
+    #[arg(long, value_name = "DIR")]
+    pub record_dir: Option<PathBuf>,
+    /// Do not record.
+    #[arg(long)]
+    pub no_record: bool,
+    /// Do not start the Zenoh transport.
+    #[arg(long)]
+    pub no_zenoh: bool,
+    /// Ticks per second (a whole number of integrator steps per tick).
+    #[arg(long, value_name = "HZ")]
+    pub tick_hz: Option<f64>,
+    /// Directory of extra ship definitions (*.toml).
+    #[arg(long, value_name = "DIR")]
+    pub ships_dir: Option<PathBuf>,
+}
 
-pub fn run(_args: ServeArgs) -> anyhow::Result<()> {
-    anyhow::bail!("the server is being assembled in this change")
+impl ServeArgs {
+    /// The configuration these arguments select, overrides applied and checked.
+    pub fn config(&self) -> anyhow::Result<ServerConfig> {
+        let mut config = config::load(self.config.as_deref())?;
+        if let Some(http) = self.http {
+            config.http.listen = http;
+        }
+        if !self.zenoh_listen.is_empty() {
+            config.zenoh.listen = self.zenoh_listen.clone();
+        }
+        if let Some(dir) = &self.record_dir {
+            config.recording.dir = dir.clone();
+        }
+        if self.no_record {
+            config.recording.enabled = false;
+        }
+        if self.no_zenoh {
+            config.zenoh.enabled = false;
+        }
+        if let Some(hz) = self.tick_hz {
+            TickSchedule::new(hz, config.session.dt_s)
+                .map_err(|e| anyhow::anyhow!("--tick-hz: {e}"))?;
+            config.session.tick_hz = hz;
+        }
+        if let Some(dir) = &self.ships_dir {
+            if !dir.is_dir() {
+                anyhow::bail!("--ships-dir: {} is not a directory", dir.display());
+            }
+            config.ships_dir = Some(dir.clone());
+        }
+        let source = self
+            .config
+            .as_ref()
+            .map_or("<default config>".to_owned(), |p| p.display().to_string());
+        config
+            .check()
+            .with_context(|| format!("{source} (with the command-line options)"))?;
+        Ok(config)
+    }
+}
+
+pub fn run(args: ServeArgs) -> anyhow::Result<()> {
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| "info,zenoh=warn".into()),
+        )
+        .with_writer(std::io::stderr)
+        .try_init();
+    let config = args.config()?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("cannot start the async runtime")?;
+    runtime.block_on(serve(config))
+}
+
+async fn serve(config: ServerConfig) -> anyhow::Result<()> {
+    let server = crate::server::start(config).await?;
+    println!("wheelhouse {} serving", env!("CARGO_PKG_VERSION"));
+    println!("  http:      http://{}/api/v1", server.http_addr);
+    if server.zenoh_endpoints.is_empty() {
+        println!("  zenoh:     off");
+    }
+    for endpoint in &server.zenoh_endpoints {
+        println!("  zenoh:     {endpoint}");
+    }
+    match server.recording_path() {
+        Some(path) => println!("  recording: {}", path.display()),
+        None => println!("  recording: off"),
+    }
+    println!("Ctrl-C stops the server.");
+    wait_for_signal().await?;
+    println!("stopping: last tick, closing transports and the recording");
+    server.shutdown().await?;
+    println!("stopped");
+    Ok(())
+}
+
+async fn wait_for_signal() -> anyhow::Result<()> {
+    use tokio::signal::unix::{signal, SignalKind};
+    let mut term = signal(SignalKind::terminate()).context("cannot watch SIGTERM")?;
+    tokio::select! {
+        r = tokio::signal::ctrl_c() => r.context("cannot watch SIGINT")?,
+        _ = term.recv() => {}
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_arguments_is_the_default_config() {
+        let c = ServeArgs::default().config().unwrap();
+        assert_eq!(c, ServerConfig::default());
+    }
+
+    #[test]
+    fn overrides_apply() {
+        let args = ServeArgs {
+            http: Some("127.0.0.1:0".parse().unwrap()),
+            zenoh_listen: vec!["tcp/127.0.0.1:0".into()],
+            record_dir: Some("/tmp/x".into()),
+            no_zenoh: true,
+            tick_hz: Some(20.0),
+            ..Default::default()
+        };
+        let c = args.config().unwrap();
+        assert_eq!(c.http.listen.port(), 0);
+        assert_eq!(c.zenoh.listen, ["tcp/127.0.0.1:0"]);
+        assert!(!c.zenoh.enabled);
+        assert!(c.recording.enabled);
+        assert_eq!(c.recording.dir, PathBuf::from("/tmp/x"));
+        assert_eq!(c.session.tick_hz, 20.0);
+    }
+
+    #[test]
+    fn bad_overrides_are_refused_with_their_option() {
+        let e = ServeArgs {
+            tick_hz: Some(7.0),
+            ..Default::default()
+        }
+        .config()
+        .unwrap_err();
+        assert!(e.to_string().starts_with("--tick-hz:"), "{e}");
+        let e = ServeArgs {
+            ships_dir: Some("/nonexistent".into()),
+            ..Default::default()
+        }
+        .config()
+        .unwrap_err();
+        assert!(e.to_string().starts_with("--ships-dir:"), "{e}");
+        let e = ServeArgs {
+            config: Some("/nonexistent.toml".into()),
+            ..Default::default()
+        }
+        .config()
+        .unwrap_err();
+        assert!(e.to_string().contains("/nonexistent.toml"), "{e}");
+    }
 }

@@ -1,1 +1,158 @@
-//! The JSON HTTP API (axum) under `/api/v1`.
+//! The JSON HTTP API (axum) under `/api/v1`, plus `/health`.
+//!
+//! The handlers never touch the physics: reads come from the latest tick frame (a
+//! `watch`), writes become [`Request`](crate::sim::messages::Request)s for the tick loop,
+//! checked there by the rules every transport shares. Bodies are read as bytes and
+//! decoded as JSON whatever their `Content-Type`, so `curl -d '{...}'` works, and every
+//! error, the framework's own included, is the shared JSON error body.
+
+mod error;
+mod info;
+mod ships;
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use axum::extract::DefaultBodyLimit;
+use axum::routing::{delete, get, post, MethodRouter};
+use axum::Router;
+use client_proto::ModelInfo;
+use tokio::sync::watch;
+
+use crate::ships::ShipRegistry;
+use crate::sim::messages::{Requests, TickFrame};
+use crate::sim::SimStats;
+
+pub use info::{model_info, OPENAPI_JSON};
+
+/// A component's status for `/health` (the recorder's, say), read on each request.
+pub type StatusFn = Arc<dyn Fn() -> serde_json::Value + Send + Sync>;
+
+/// What the handlers share.
+#[derive(Clone)]
+pub struct ApiState {
+    pub requests: Requests,
+    pub latest: watch::Receiver<Arc<TickFrame>>,
+    pub stats: Arc<SimStats>,
+    pub models: Arc<Vec<ModelInfo>>,
+    pub process_id: String,
+    pub started: Instant,
+    /// How long a write waits for the tick that shows it (read-your-writes).
+    pub tick_period: Duration,
+    pub body_limit: usize,
+    /// Extra entries of `/health`, by key.
+    pub status: Vec<(&'static str, StatusFn)>,
+}
+
+impl ApiState {
+    pub fn new(
+        requests: Requests,
+        latest: watch::Receiver<Arc<TickFrame>>,
+        stats: Arc<SimStats>,
+        registry: &ShipRegistry,
+        process_id: String,
+        tick_period: Duration,
+        body_limit: usize,
+    ) -> Self {
+        ApiState {
+            requests,
+            latest,
+            stats,
+            models: Arc::new(registry.models().map(|m| model_info(m)).collect()),
+            process_id,
+            started: Instant::now(),
+            tick_period,
+            body_limit,
+            status: Vec::new(),
+        }
+    }
+}
+
+/// Every route: method, path, handler. The router and the OpenAPI document's test both
+/// read this one table, so no route can be served undocumented.
+pub fn routes() -> Vec<(&'static str, &'static str, MethodRouter<ApiState>)> {
+    vec![
+        ("GET", "/health", get(info::health)),
+        ("GET", "/api/v1/models", get(info::models)),
+        ("GET", "/api/v1/ships", get(ships::list)),
+        ("POST", "/api/v1/ships", post(ships::create)),
+        ("GET", "/api/v1/ships/{id}", get(ships::get_one)),
+        ("DELETE", "/api/v1/ships/{id}", delete(ships::remove)),
+        ("POST", "/api/v1/ships/{id}/helm", post(ships::helm)),
+        ("GET", "/api/v1/openapi.json", get(info::openapi)),
+    ]
+}
+
+/// The API, ready to serve.
+pub fn router(state: ApiState) -> Router {
+    let body_limit = state.body_limit;
+    routes()
+        .into_iter()
+        .fold(Router::new(), |router, (_, path, handler)| {
+            router.route(path, handler)
+        })
+        .fallback(error::not_found)
+        .layer(DefaultBodyLimit::max(body_limit))
+        .layer(axum::middleware::map_response(error::json_errors))
+        .with_state(state)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeSet;
+
+    #[test]
+    fn the_openapi_document_describes_exactly_the_routes() {
+        let doc: serde_json::Value = serde_json::from_str(OPENAPI_JSON).unwrap();
+        assert!(doc["openapi"].as_str().unwrap().starts_with("3."));
+        let documented: BTreeSet<(String, String)> = doc["paths"]
+            .as_object()
+            .unwrap()
+            .iter()
+            .flat_map(|(path, item)| {
+                item.as_object()
+                    .unwrap()
+                    .keys()
+                    .filter(|k| ["get", "post", "put", "patch", "delete"].contains(&k.as_str()))
+                    .map(move |m| (m.to_uppercase(), path.clone()))
+            })
+            .collect();
+        let served: BTreeSet<(String, String)> = routes()
+            .into_iter()
+            .map(|(m, p, _)| (m.to_owned(), p.to_owned()))
+            .collect();
+        assert_eq!(documented, served);
+    }
+
+    #[test]
+    fn every_schema_reference_resolves() {
+        let doc: serde_json::Value = serde_json::from_str(OPENAPI_JSON).unwrap();
+        let schemas = doc["components"]["schemas"].as_object().unwrap();
+        let mut refs = Vec::new();
+        fn collect(v: &serde_json::Value, out: &mut Vec<String>) {
+            match v {
+                serde_json::Value::Object(m) => {
+                    if let Some(r) = m.get("$ref").and_then(|r| r.as_str()) {
+                        out.push(r.to_owned());
+                    }
+                    m.values().for_each(|v| collect(v, out));
+                }
+                serde_json::Value::Array(a) => a.iter().for_each(|v| collect(v, out)),
+                _ => {}
+            }
+        }
+        collect(&doc, &mut refs);
+        assert!(!refs.is_empty());
+        for r in refs {
+            let name = r
+                .strip_prefix("#/components/schemas/")
+                .or_else(|| r.strip_prefix("#/components/responses/"))
+                .unwrap_or_else(|| panic!("unexpected $ref {r}"));
+            assert!(
+                schemas.contains_key(name) || doc["components"]["responses"].get(name).is_some(),
+                "{r} does not resolve"
+            );
+        }
+    }
+}

@@ -1,0 +1,816 @@
+//! The session: every ship this process simulates, and the orders waiting for the next tick.
+//!
+//! Requests are answered the moment they arrive (validated against the session as it will
+//! be once everything already accepted has been applied) but change nothing until the
+//! next tick boundary, where they are applied in arrival order. That split is what makes
+//! a run reproducible from its recorded orders: the physics only ever sees a change at a
+//! tick, in a known order. A rejected request leaves no trace but its record.
+
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::sync::Arc;
+use std::time::{SystemTime, UNIX_EPOCH};
+
+use client_proto::{
+    CreateShip, HelmAck, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState, ShipStatus,
+};
+
+use super::geo::LocalTangentPlane;
+use super::messages::{ApiError, Request, TickFrame};
+use super::schedule::TickSchedule;
+use super::settings::{SessionSettings, SettingError};
+use super::snapshot::{ship_state, Orders, Stamp};
+use super::validate::{check_create, check_helm, check_ship_id};
+use crate::physics::{
+    self, equilibrium::steady_surge_speed, step_fleet, Controls, Environment, Fleet, ShipModel,
+};
+use crate::ships::ShipRegistry;
+
+/// Milliseconds since the Unix epoch, now.
+pub fn unix_ms_now() -> u64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_millis() as u64)
+}
+
+/// What the session knows of a ship besides its physics (which lives in the [`Fleet`],
+/// at the same index).
+#[derive(Debug, Clone)]
+struct ShipEntry {
+    id: String,
+    /// The process that simulates this ship. Frames carry only the ships this process
+    /// owns, so that a session spread over several processes never has two authorities
+    /// for one ship.
+    owner: String,
+    seq: u64,
+    /// Created since the last tick: shown unstepped in its first frame.
+    fresh: bool,
+    orders: Orders,
+}
+
+/// An accepted change, waiting for the next tick boundary.
+#[derive(Debug)]
+enum Action {
+    Create {
+        id: String,
+        model: Arc<ShipModel>,
+        state: physics::ShipState,
+        orders: Orders,
+    },
+    Remove {
+        id: String,
+    },
+    Helm {
+        id: String,
+        order: HelmOrder,
+    },
+}
+
+/// The one authoritative state of every ship of the session.
+pub struct Session {
+    process_id: String,
+    schedule: TickSchedule,
+    plane: LocalTangentPlane,
+    env: Environment,
+    max_ships: usize,
+    threads: usize,
+    registry: Arc<ShipRegistry>,
+    fleet: Fleet,
+    ships: Vec<ShipEntry>,
+    /// Ship id to its index in `fleet` and `ships`.
+    index: BTreeMap<String, usize>,
+    /// The ships as they will be once `pending` is applied: what requests are checked
+    /// against.
+    roster: BTreeMap<String, Arc<ShipModel>>,
+    /// Existing ships whose removal is pending: their ids cannot be reused until the
+    /// removal has been published, so no frame lists one id as both removed and present.
+    leaving: BTreeSet<String>,
+    pending: Vec<Action>,
+    /// The last tick produced, `None` before the first frame.
+    produced: Option<u64>,
+    helm: Vec<HelmRecord>,
+    events: Vec<ShipEvent>,
+    removed: Vec<String>,
+    full_ahead_speed: HashMap<String, f64>,
+    generated_ids: u64,
+}
+
+impl Session {
+    pub fn new(
+        settings: &SessionSettings,
+        registry: Arc<ShipRegistry>,
+    ) -> Result<Self, SettingError> {
+        let schedule = settings.validate()?;
+        Ok(Session {
+            process_id: settings.process_id.clone(),
+            schedule,
+            plane: settings.plane(),
+            env: settings.environment(),
+            max_ships: settings.max_ships,
+            threads: settings.threads(),
+            registry,
+            fleet: Fleet::default(),
+            ships: Vec::new(),
+            index: BTreeMap::new(),
+            roster: BTreeMap::new(),
+            leaving: BTreeSet::new(),
+            pending: Vec::new(),
+            produced: None,
+            helm: Vec::new(),
+            events: Vec::new(),
+            removed: Vec::new(),
+            full_ahead_speed: HashMap::new(),
+            generated_ids: 0,
+        })
+    }
+
+    pub fn schedule(&self) -> &TickSchedule {
+        &self.schedule
+    }
+
+    pub fn process_id(&self) -> &str {
+        &self.process_id
+    }
+
+    /// The tick whose frame will show what is accepted now.
+    pub fn next_tick(&self) -> u64 {
+        self.produced.map_or(0, |t| t + 1)
+    }
+
+    /// The last tick completed, during which requests arriving now are received.
+    fn current_tick(&self) -> u64 {
+        self.produced.unwrap_or(0)
+    }
+
+    /// Ships of the session once the accepted requests are applied.
+    pub fn ship_count(&self) -> usize {
+        self.roster.len()
+    }
+
+    /// Answers a request from a transport.
+    pub fn handle(&mut self, req: Request) {
+        match req {
+            Request::CreateShip { req, reply } => {
+                let _ = reply.send(self.create(req));
+            }
+            Request::RemoveShip { id, reply } => {
+                let _ = reply.send(self.remove(&id));
+            }
+            Request::Helm {
+                id,
+                order,
+                source,
+                reply,
+            } => {
+                let acknowledged = reply.is_some();
+                let result = self.helm(&id, order, source, acknowledged);
+                if let Some(reply) = reply {
+                    let _ = reply.send(result);
+                }
+            }
+        }
+    }
+
+    /// Accepts a new ship for the next tick and returns the state it will show there.
+    pub fn create(&mut self, req: CreateShip) -> Result<ShipState, ApiError> {
+        let model = self.registry.get(&req.model).ok_or_else(|| {
+            ApiError::new(
+                404,
+                "unknown_model",
+                format!(
+                    "no ship model {:?} (known: {})",
+                    req.model,
+                    self.registry.ids().collect::<Vec<_>>().join(", ")
+                ),
+                Some("model"),
+            )
+        })?;
+        if let Some(id) = &req.id {
+            check_ship_id(id)?;
+        }
+        let full_ahead = self.full_ahead_speed(&model);
+        check_create(&req, &model, full_ahead)?;
+        if let Some(id) = &req.id {
+            if self.roster.contains_key(id) {
+                return Err(ApiError::new(
+                    409,
+                    "duplicate_id",
+                    format!("a ship with id {id:?} already exists"),
+                    Some("id"),
+                ));
+            }
+            if self.leaving.contains(id) {
+                return Err(ApiError::new(
+                    409,
+                    "duplicate_id",
+                    format!("ship {id:?} is being removed; its id is free after the next tick"),
+                    Some("id"),
+                ));
+            }
+        }
+        if self.roster.len() >= self.max_ships {
+            return Err(ApiError::new(
+                409,
+                "fleet_full",
+                format!(
+                    "the session already has its maximum of {} ships (session.max_ships)",
+                    self.max_ships
+                ),
+                None,
+            ));
+        }
+        let id = match req.id {
+            Some(id) => id,
+            None => self.generate_id(model.id()),
+        };
+        let (origin_lat, origin_lon) = self.plane.origin();
+        let (x_m, y_m) = self.plane.to_local(
+            req.lat_deg.unwrap_or(origin_lat),
+            req.lon_deg.unwrap_or(origin_lon),
+        );
+        let rps = req.rps.unwrap_or(0.0);
+        let state = physics::ShipState {
+            x_m,
+            y_m,
+            psi_rad: req.heading_deg.unwrap_or(0.0).to_radians(),
+            u_mps: req.speed_mps.unwrap_or(0.0),
+            rps,
+            ..Default::default()
+        };
+        let orders = Orders {
+            rudder_deg: 0.0,
+            rps,
+        };
+        let tick = self.next_tick();
+        let first = ship_state(
+            Stamp {
+                id: &id,
+                model: model.id(),
+                tick,
+                seq: 0,
+                sim_time_s: self.schedule.sim_time_s(tick),
+                wall_time_unix_ms: unix_ms_now(),
+                status: ShipStatus::Ok,
+            },
+            &state,
+            &orders,
+            &self.env,
+            &self.plane,
+        );
+        self.roster.insert(id.clone(), model.clone());
+        self.pending.push(Action::Create {
+            id,
+            model,
+            state,
+            orders,
+        });
+        Ok(first)
+    }
+
+    /// Accepts the removal of a ship at the next tick.
+    pub fn remove(&mut self, id: &str) -> Result<(), ApiError> {
+        if self.roster.remove(id).is_none() {
+            return Err(unknown_ship(id));
+        }
+        if self.index.contains_key(id) {
+            self.leaving.insert(id.to_owned());
+        }
+        self.pending.push(Action::Remove { id: id.to_owned() });
+        Ok(())
+    }
+
+    /// Accepts or rejects a helm order, and records it either way. A rejected order that
+    /// nobody is waiting to hear about (`acknowledged` false) is also reported as an
+    /// `order_rejected` event.
+    pub fn helm(
+        &mut self,
+        id: &str,
+        order: HelmOrder,
+        source: OrderSource,
+        acknowledged: bool,
+    ) -> Result<HelmAck, ApiError> {
+        let result = self.check_order(id, &order);
+        let received_tick = self.current_tick();
+        let applied_tick = self.next_tick();
+        self.helm.push(HelmRecord {
+            id: id.to_owned(),
+            source,
+            order,
+            accepted: result.is_ok(),
+            error: result.as_ref().err().map(|e| e.body.error.clone()),
+            received_tick,
+            applied_tick: result.is_ok().then_some(applied_tick),
+            sim_time_s: self.schedule.sim_time_s(received_tick),
+            wall_time_unix_ms: unix_ms_now(),
+        });
+        match result {
+            Ok(()) => {
+                self.pending.push(Action::Helm {
+                    id: id.to_owned(),
+                    order,
+                });
+                Ok(HelmAck {
+                    id: id.to_owned(),
+                    order,
+                    applied_tick,
+                })
+            }
+            Err(e) => {
+                if !acknowledged {
+                    self.events.push(ShipEvent {
+                        id: id.to_owned(),
+                        kind: "order_rejected".into(),
+                        message: e.body.error.message.clone(),
+                        tick: applied_tick,
+                        error: Some(e.body.error.clone()),
+                    });
+                }
+                Err(e)
+            }
+        }
+    }
+
+    fn check_order(&self, id: &str, order: &HelmOrder) -> Result<(), ApiError> {
+        let model = self.roster.get(id).ok_or_else(|| unknown_ship(id))?;
+        if self.index.get(id).is_some_and(|&i| self.fleet.frozen[i]) {
+            return Err(ApiError::new(
+                409,
+                "ship_frozen",
+                format!(
+                    "ship {id:?} is frozen (its physics produced a non-finite state) and \
+                     takes no more orders"
+                ),
+                None,
+            ));
+        }
+        check_helm(order, model)
+    }
+
+    /// Applies everything accepted since the last tick, advances the fleet by one tick
+    /// (except before the first frame, which shows the initial states) and returns the
+    /// frame of the new tick.
+    pub fn advance(&mut self, wall_time_unix_ms: u64, last: bool) -> TickFrame {
+        let tick = self.next_tick();
+        for action in std::mem::take(&mut self.pending) {
+            self.apply(action, tick);
+        }
+        self.leaving.clear();
+        if self.produced.is_some() {
+            self.step(tick);
+        }
+        for ship in &mut self.ships {
+            if ship.fresh {
+                ship.fresh = false;
+            } else {
+                ship.seq += 1;
+            }
+        }
+        self.produced = Some(tick);
+        let sim_time_s = self.schedule.sim_time_s(tick);
+        TickFrame {
+            tick,
+            sim_time_s,
+            wall_time_unix_ms,
+            states: self.states(tick, sim_time_s, wall_time_unix_ms),
+            helm: std::mem::take(&mut self.helm),
+            events: std::mem::take(&mut self.events),
+            removed: std::mem::take(&mut self.removed),
+            last,
+        }
+    }
+
+    fn apply(&mut self, action: Action, tick: u64) {
+        match action {
+            Action::Create {
+                id,
+                model,
+                state,
+                orders,
+            } => {
+                let controls = Controls {
+                    rudder_order_rad: orders.rudder_deg.to_radians(),
+                    rps_order: orders.rps,
+                };
+                let i = self.fleet.push(model, state, controls);
+                self.index.insert(id.clone(), i);
+                self.ships.push(ShipEntry {
+                    id,
+                    owner: self.process_id.clone(),
+                    seq: 0,
+                    fresh: true,
+                    orders,
+                });
+            }
+            Action::Remove { id } => {
+                let Some(i) = self.index.remove(&id) else {
+                    return;
+                };
+                let was_published = !self.ships[i].fresh;
+                self.fleet.swap_remove(i);
+                self.ships.swap_remove(i);
+                if let Some(moved) = self.ships.get(i) {
+                    self.index.insert(moved.id.clone(), i);
+                }
+                if was_published {
+                    self.events.push(ShipEvent {
+                        id: id.clone(),
+                        kind: "removed".into(),
+                        message: format!("ship {id:?} was removed from the session"),
+                        tick,
+                        error: None,
+                    });
+                    self.removed.push(id);
+                }
+            }
+            Action::Helm { id, order } => {
+                let Some(&i) = self.index.get(&id) else {
+                    return;
+                };
+                let ship = &mut self.ships[i];
+                let controls = &mut self.fleet.controls[i];
+                if let Some(rudder_deg) = order.rudder_deg {
+                    ship.orders.rudder_deg = rudder_deg;
+                    controls.rudder_order_rad = rudder_deg.to_radians();
+                }
+                if let Some(rps) = order.rps {
+                    ship.orders.rps = rps;
+                    controls.rps_order = rps;
+                }
+            }
+        }
+    }
+
+    fn step(&mut self, tick: u64) {
+        // New ships show their initial state in their first frame, so they sit this step
+        // out; `frozen` is exactly the fleet's "do not step" mark.
+        let fresh: Vec<usize> = (0..self.ships.len())
+            .filter(|&i| self.ships[i].fresh)
+            .collect();
+        for &i in &fresh {
+            self.fleet.frozen[i] = true;
+        }
+        let stats = step_fleet(
+            &mut self.fleet,
+            &self.env,
+            self.schedule.dt_s(),
+            self.schedule.steps_per_tick(),
+            self.threads,
+        );
+        for &i in &fresh {
+            self.fleet.frozen[i] = false;
+        }
+        for i in stats.newly_frozen {
+            let id = &self.ships[i].id;
+            tracing::warn!(ship = %id, tick, "non-finite physics state: ship frozen");
+            self.events.push(ShipEvent {
+                id: id.clone(),
+                kind: "frozen".into(),
+                message: format!(
+                    "the physics of ship {id:?} produced a non-finite state at tick {tick}; \
+                     it holds its last good state and is no longer stepped"
+                ),
+                tick,
+                error: None,
+            });
+        }
+    }
+
+    /// The states of the ships this process owns, ordered by id.
+    fn states(&self, tick: u64, sim_time_s: f64, wall_time_unix_ms: u64) -> Vec<ShipState> {
+        self.index
+            .values()
+            .map(|&i| (i, &self.ships[i]))
+            .filter(|(_, ship)| ship.owner == self.process_id)
+            .map(|(i, ship)| {
+                let status = if self.fleet.frozen[i] {
+                    ShipStatus::Frozen
+                } else {
+                    ShipStatus::Ok
+                };
+                ship_state(
+                    Stamp {
+                        id: &ship.id,
+                        model: self.fleet.models[i].id(),
+                        tick,
+                        seq: ship.seq,
+                        sim_time_s,
+                        wall_time_unix_ms,
+                        status,
+                    },
+                    &self.fleet.states[i],
+                    &ship.orders,
+                    &self.env,
+                    &self.plane,
+                )
+            })
+            .collect()
+    }
+
+    fn full_ahead_speed(&mut self, model: &ShipModel) -> f64 {
+        *self
+            .full_ahead_speed
+            .entry(model.id().to_owned())
+            .or_insert_with(|| steady_surge_speed(model, model.spec.limits.rps_max_ahead))
+    }
+
+    /// `{model}-{n}`, the first n not taken (or `ship-{n}` if the model's id is too long
+    /// to make a ship id of).
+    fn generate_id(&mut self, model_id: &str) -> String {
+        loop {
+            self.generated_ids += 1;
+            let mut id = format!("{model_id}-{}", self.generated_ids);
+            if !client_proto::is_valid_ship_id(&id) {
+                id = format!("ship-{}", self.generated_ids);
+            }
+            if !self.roster.contains_key(&id) && !self.leaving.contains(&id) {
+                return id;
+            }
+        }
+    }
+
+    /// Gives ship `id` a speed whose forces overflow, so that its next step is not finite.
+    #[cfg(test)]
+    fn overspeed_for_test(&mut self, id: &str) {
+        self.fleet.states[self.index[id]].u_mps = 1e200;
+    }
+}
+
+fn unknown_ship(id: &str) -> ApiError {
+    ApiError::new(404, "unknown_ship", format!("no ship with id {id:?}"), None)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn session() -> Session {
+        Session::new(
+            &SessionSettings::default(),
+            Arc::new(ShipRegistry::builtin()),
+        )
+        .unwrap()
+    }
+
+    fn ship(id: &str) -> CreateShip {
+        CreateShip {
+            id: Some(id.into()),
+            model: "esso-osaka-3m".into(),
+            ..Default::default()
+        }
+    }
+
+    fn state<'a>(frame: &'a TickFrame, id: &str) -> Option<&'a ShipState> {
+        frame.states.iter().find(|s| s.id == id)
+    }
+
+    #[test]
+    fn first_frame_is_tick_zero_with_the_initial_states() {
+        let mut s = session();
+        let reply = s
+            .create(CreateShip {
+                speed_mps: Some(1.0),
+                heading_deg: Some(90.0),
+                ..ship("a")
+            })
+            .unwrap();
+        assert_eq!((reply.tick, reply.seq), (0, 0));
+        let f = s.advance(1, false);
+        assert_eq!(f.tick, 0);
+        assert_eq!(f.sim_time_s, 0.0);
+        let a = state(&f, "a").unwrap();
+        assert_eq!((a.seq, a.x_m, a.y_m, a.u_mps), (0, 0.0, 0.0, 1.0));
+        assert_eq!(a.heading_deg, 90.0);
+        let f = s.advance(2, false);
+        let a = state(&f, "a").unwrap();
+        assert_eq!((f.tick, a.seq), (1, 1));
+        assert!(a.y_m > 0.09, "moved east: {}", a.y_m);
+    }
+
+    #[test]
+    fn new_ships_appear_unstepped_and_seq_counts_from_zero() {
+        let mut s = session();
+        s.create(CreateShip {
+            speed_mps: Some(1.0),
+            ..ship("a")
+        })
+        .unwrap();
+        s.advance(0, false);
+        s.advance(0, false);
+        let reply = s
+            .create(CreateShip {
+                speed_mps: Some(1.0),
+                ..ship("b")
+            })
+            .unwrap();
+        assert_eq!((reply.tick, reply.seq), (2, 0));
+        let f = s.advance(0, false);
+        assert_eq!(f.tick, 2);
+        assert_eq!(state(&f, "a").unwrap().seq, 2);
+        let b = state(&f, "b").unwrap();
+        assert_eq!((b.seq, b.x_m), (0, 0.0));
+        assert_eq!(
+            b,
+            &ShipState {
+                wall_time_unix_ms: 0,
+                ..reply
+            }
+        );
+        let f = s.advance(0, false);
+        let b = state(&f, "b").unwrap();
+        assert_eq!(b.seq, 1);
+        assert!(b.x_m > 0.0);
+        assert!((f.sim_time_s - 0.3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn orders_apply_at_the_next_tick_in_arrival_order() {
+        let mut s = session();
+        s.create(ship("a")).unwrap();
+        s.advance(0, false);
+        let order = |rudder| HelmOrder {
+            rudder_deg: Some(rudder),
+            rps: None,
+        };
+        let ack = s.helm("a", order(10.0), OrderSource::Http, true).unwrap();
+        assert_eq!(ack.applied_tick, 1);
+        s.helm("a", order(-5.0), OrderSource::Zenoh, true).unwrap();
+        let f = s.advance(0, false);
+        assert_eq!(state(&f, "a").unwrap().rudder_order_deg, -5.0);
+        assert_eq!(f.helm.len(), 2);
+        assert_eq!(f.helm[0].received_tick, 0);
+        assert_eq!(f.helm[0].applied_tick, Some(1));
+        assert_eq!(f.helm[1].source, OrderSource::Zenoh);
+        assert!(s.advance(0, false).helm.is_empty());
+    }
+
+    #[test]
+    fn rejected_orders_change_nothing_and_are_recorded() {
+        let mut s = session();
+        s.create(ship("a")).unwrap();
+        let before = s.advance(0, false);
+        let bad = HelmOrder {
+            rudder_deg: Some(90.0),
+            rps: None,
+        };
+        let e = s.helm("a", bad, OrderSource::Http, true).unwrap_err();
+        assert_eq!(e.status, 422);
+        let e = s.helm("nope", bad, OrderSource::Zenoh, false).unwrap_err();
+        assert_eq!(e.body.error.code, "unknown_ship");
+        let f = s.advance(0, false);
+        assert_eq!(
+            state(&f, "a").unwrap().rudder_order_deg,
+            state(&before, "a").unwrap().rudder_order_deg
+        );
+        assert_eq!(f.helm.len(), 2);
+        assert!(f
+            .helm
+            .iter()
+            .all(|h| !h.accepted && h.applied_tick.is_none()));
+        // Only the order nobody was waiting for becomes an event.
+        assert_eq!(f.events.len(), 1);
+        assert_eq!(f.events[0].kind, "order_rejected");
+        assert_eq!(f.events[0].id, "nope");
+        assert_eq!(f.events[0].error.as_ref().unwrap().code, "unknown_ship");
+    }
+
+    #[test]
+    fn create_is_checked_against_accepted_requests() {
+        let mut s = session();
+        s.create(ship("a")).unwrap();
+        let e = s.create(ship("a")).unwrap_err();
+        assert_eq!(
+            (e.status, e.body.error.code.as_str()),
+            (409, "duplicate_id")
+        );
+        let e = s
+            .create(CreateShip {
+                model: "titanic".into(),
+                ..ship("t")
+            })
+            .unwrap_err();
+        assert_eq!(e.status, 404);
+        assert_eq!(e.body.error.field.as_deref(), Some("model"));
+        // An order for a ship accepted but not yet in a frame is valid.
+        assert!(s
+            .helm(
+                "a",
+                HelmOrder {
+                    rudder_deg: Some(5.0),
+                    rps: None
+                },
+                OrderSource::Http,
+                true
+            )
+            .is_ok());
+        let f = s.advance(0, false);
+        assert_eq!(f.states.len(), 1);
+        assert_eq!(f.states[0].rudder_order_deg, 5.0);
+        assert_eq!(f.states[0].rudder_deg, 0.0);
+    }
+
+    #[test]
+    fn generated_ids_skip_taken_ones() {
+        let mut s = session();
+        s.create(ship("esso-osaka-3m-1")).unwrap();
+        let st = s
+            .create(CreateShip {
+                model: "esso-osaka-3m".into(),
+                ..Default::default()
+            })
+            .unwrap();
+        assert_eq!(st.id, "esso-osaka-3m-2");
+    }
+
+    #[test]
+    fn removal() {
+        let mut s = session();
+        s.create(ship("a")).unwrap();
+        s.create(ship("b")).unwrap();
+        s.create(ship("c")).unwrap();
+        s.advance(0, false);
+        s.remove("a").unwrap();
+        assert_eq!(s.remove("a").unwrap_err().status, 404);
+        // Its id stays taken until the removal is published.
+        assert_eq!(s.create(ship("a")).unwrap_err().status, 409);
+        let order = HelmOrder {
+            rudder_deg: Some(1.0),
+            rps: None,
+        };
+        assert_eq!(
+            s.helm("a", order, OrderSource::Http, true)
+                .unwrap_err()
+                .status,
+            404
+        );
+        let f = s.advance(0, false);
+        assert_eq!(f.removed, vec!["a".to_owned()]);
+        assert!(f.events.iter().any(|e| e.kind == "removed" && e.id == "a"));
+        let ids: Vec<_> = f.states.iter().map(|s| s.id.as_str()).collect();
+        assert_eq!(ids, ["b", "c"]);
+        // The moved ship keeps its own physics and orders.
+        s.helm("c", order, OrderSource::Http, true).unwrap();
+        let f = s.advance(0, false);
+        assert_eq!(state(&f, "c").unwrap().rudder_order_deg, 1.0);
+        assert_eq!(state(&f, "b").unwrap().rudder_order_deg, 0.0);
+        assert!(s.create(ship("a")).is_ok());
+    }
+
+    #[test]
+    fn a_ship_created_and_removed_between_ticks_never_appears() {
+        let mut s = session();
+        s.advance(0, false);
+        s.create(ship("a")).unwrap();
+        s.remove("a").unwrap();
+        let f = s.advance(0, false);
+        assert!(f.states.is_empty());
+        assert!(f.removed.is_empty());
+    }
+
+    #[test]
+    fn the_fleet_size_is_capped() {
+        let settings = SessionSettings {
+            max_ships: 2,
+            ..Default::default()
+        };
+        let mut s = Session::new(&settings, Arc::new(ShipRegistry::builtin())).unwrap();
+        s.create(ship("a")).unwrap();
+        s.create(ship("b")).unwrap();
+        let e = s.create(ship("c")).unwrap_err();
+        assert_eq!((e.status, e.body.error.code.as_str()), (409, "fleet_full"));
+        s.remove("b").unwrap();
+        assert!(s.create(ship("c")).is_ok());
+    }
+
+    #[test]
+    fn a_frozen_ship_is_reported_and_the_others_go_on() {
+        let mut s = session();
+        for id in ["a", "b"] {
+            s.create(CreateShip {
+                speed_mps: Some(1.0),
+                ..ship(id)
+            })
+            .unwrap();
+        }
+        s.advance(0, false);
+        s.overspeed_for_test("a");
+        let f = s.advance(0, false);
+        assert_eq!(state(&f, "a").unwrap().status, ShipStatus::Frozen);
+        assert_eq!(state(&f, "b").unwrap().status, ShipStatus::Ok);
+        assert!(f.events.iter().any(|e| e.kind == "frozen" && e.id == "a"));
+        let e = s
+            .helm(
+                "a",
+                HelmOrder {
+                    rudder_deg: Some(1.0),
+                    rps: None,
+                },
+                OrderSource::Http,
+                true,
+            )
+            .unwrap_err();
+        assert_eq!(e.body.error.code, "ship_frozen");
+        let f2 = s.advance(0, false);
+        assert_eq!(state(&f2, "a").unwrap().seq, 2);
+        assert!(state(&f2, "b").unwrap().x_m > state(&f, "b").unwrap().x_m);
+        assert!(f2.events.is_empty());
+    }
+}

@@ -1,0 +1,171 @@
+//! The `[session]` table: tick rate, integrator step, session origin, ownership and limits.
+
+use serde::{Deserialize, Serialize};
+
+use super::geo::LocalTangentPlane;
+use super::schedule::TickSchedule;
+use crate::physics::{Environment, DEFAULT_DT_S};
+
+/// How the session runs. Every key has a default, so a config file names only what it
+/// changes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SessionSettings {
+    /// Ticks per second; each tick is a whole number of integrator steps.
+    pub tick_hz: f64,
+    /// Integrator (RK4) step, seconds.
+    pub dt_s: f64,
+    /// Latitude of the session origin (x = y = 0), degrees.
+    pub origin_lat_deg: f64,
+    /// Longitude of the session origin, degrees.
+    pub origin_lon_deg: f64,
+    /// This process's id: the owner recorded for every ship it simulates.
+    pub process_id: String,
+    /// Most ships the session holds; creating one more is refused.
+    pub max_ships: usize,
+    /// Threads that step the fleet; 0 means one per CPU.
+    pub physics_threads: usize,
+    /// Requests the tick loop queues before transports get 503 `server_busy`.
+    pub request_queue: usize,
+    /// Uniform current, the direction it sets toward: north component, m/s.
+    pub current_north_mps: f64,
+    /// East component of the current, m/s.
+    pub current_east_mps: f64,
+}
+
+impl Default for SessionSettings {
+    fn default() -> Self {
+        SessionSettings {
+            tick_hz: 10.0,
+            dt_s: DEFAULT_DT_S,
+            // Tokyo Bay, between Yokosuka and Kisarazu.
+            origin_lat_deg: 35.40,
+            origin_lon_deg: 139.80,
+            process_id: "wheelhouse".into(),
+            max_ships: 5000,
+            physics_threads: 0,
+            request_queue: 1024,
+            current_north_mps: 0.0,
+            current_east_mps: 0.0,
+        }
+    }
+}
+
+/// A setting that cannot be used: its key (within `[session]`) and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{key}: {message}")]
+pub struct SettingError {
+    pub key: &'static str,
+    pub message: String,
+}
+
+fn invalid(key: &'static str, message: impl Into<String>) -> SettingError {
+    SettingError {
+        key,
+        message: message.into(),
+    }
+}
+
+impl SessionSettings {
+    /// The tick schedule, or the first setting that makes the session impossible.
+    pub fn validate(&self) -> Result<TickSchedule, SettingError> {
+        if !(self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= 1.0) {
+            return Err(invalid(
+                "dt_s",
+                format!("{} must be in (0, 1] s", self.dt_s),
+            ));
+        }
+        // Whatever else is wrong (range or ratio), it is the tick rate that must change.
+        let schedule =
+            TickSchedule::new(self.tick_hz, self.dt_s).map_err(|m| invalid("tick_hz", m))?;
+        if !(self.origin_lat_deg.is_finite() && self.origin_lat_deg.abs() <= 89.0) {
+            return Err(invalid(
+                "origin_lat_deg",
+                format!(
+                    "{} must be in [-89, 89] (the local plane degenerates at the poles)",
+                    self.origin_lat_deg
+                ),
+            ));
+        }
+        if !(self.origin_lon_deg.is_finite() && self.origin_lon_deg.abs() <= 180.0) {
+            return Err(invalid(
+                "origin_lon_deg",
+                format!("{} must be in [-180, 180]", self.origin_lon_deg),
+            ));
+        }
+        if !client_proto::is_valid_ship_id(&self.process_id) {
+            return Err(invalid(
+                "process_id",
+                format!(
+                    "{:?} must match [A-Za-z0-9_-]{{1,64}} (it becomes a key segment)",
+                    self.process_id
+                ),
+            ));
+        }
+        if self.max_ships == 0 {
+            return Err(invalid("max_ships", "must be at least 1"));
+        }
+        if self.request_queue == 0 {
+            return Err(invalid("request_queue", "must be at least 1"));
+        }
+        for (key, value) in [
+            ("current_north_mps", self.current_north_mps),
+            ("current_east_mps", self.current_east_mps),
+        ] {
+            if !(value.is_finite() && value.abs() <= 10.0) {
+                return Err(invalid(key, format!("{value} must be within ±10 m/s")));
+            }
+        }
+        Ok(schedule)
+    }
+
+    pub fn plane(&self) -> LocalTangentPlane {
+        LocalTangentPlane::new(self.origin_lat_deg, self.origin_lon_deg)
+    }
+
+    pub fn environment(&self) -> Environment {
+        Environment {
+            current_north_mps: self.current_north_mps,
+            current_east_mps: self.current_east_mps,
+        }
+    }
+
+    /// The fleet-stepping thread count, with 0 resolved to the CPU count.
+    pub fn threads(&self) -> usize {
+        if self.physics_threads > 0 {
+            self.physics_threads
+        } else {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid() {
+        let s = SessionSettings::default().validate().unwrap();
+        assert_eq!(s.steps_per_tick(), 2);
+    }
+
+    #[test]
+    fn bad_settings_name_their_key() {
+        let bad = |f: fn(&mut SessionSettings)| {
+            let mut s = SessionSettings::default();
+            f(&mut s);
+            s.validate().unwrap_err().key
+        };
+        assert_eq!(bad(|s| s.tick_hz = 7.0), "tick_hz");
+        assert_eq!(bad(|s| s.tick_hz = -1.0), "tick_hz");
+        assert_eq!(bad(|s| s.dt_s = 0.0), "dt_s");
+        assert_eq!(bad(|s| s.dt_s = 0.03), "tick_hz");
+        assert_eq!(bad(|s| s.origin_lat_deg = 90.0), "origin_lat_deg");
+        assert_eq!(bad(|s| s.origin_lon_deg = f64::NAN), "origin_lon_deg");
+        assert_eq!(bad(|s| s.process_id = "a b".into()), "process_id");
+        assert_eq!(bad(|s| s.max_ships = 0), "max_ships");
+        assert_eq!(bad(|s| s.request_queue = 0), "request_queue");
+        assert_eq!(bad(|s| s.current_east_mps = 50.0), "current_east_mps");
+    }
+}

@@ -1,0 +1,551 @@
+//! The tick loop: a dedicated thread that owns the session and advances it on the clock.
+//!
+//! It runs on its own `std::thread` (never on a tokio worker, whose other tasks could
+//! delay a tick) and waits for requests with `recv_timeout` up to the next deadline, so a
+//! request is answered as soon as it arrives while the tick still starts on time. After
+//! each tick it hands one shared frame to every sink, which must take it or refuse it at
+//! once: the loop never waits on a client, the network or the disk. A tick that starts
+//! late is counted and logged and the loop catches up on the fixed deadline grid; no tick
+//! is ever skipped.
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError};
+use std::sync::Arc;
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use anyhow::Context as _;
+use client_proto::CreateShip;
+use serde::Serialize;
+use tokio::sync::watch;
+
+use super::messages::{FrameSink, Request, Requests, TickFrame};
+use super::schedule::TickSchedule;
+use super::session::{unix_ms_now, Session};
+use super::settings::SessionSettings;
+use crate::ships::ShipRegistry;
+
+/// Log lines about late ticks or refused frames come at most this often, each saying how
+/// many it stands for.
+const LOG_INTERVAL: Duration = Duration::from_secs(5);
+
+/// A session ready to run: its first frame is built and its channels exist, so that the
+/// transports can be started (with [`Simulation::requests`] and [`Simulation::latest`])
+/// before the clock starts with [`Simulation::spawn`].
+pub struct Simulation {
+    session: Session,
+    started_unix_ns: u64,
+    queue_capacity: usize,
+    requests: Requests,
+    inbox: Receiver<Request>,
+    latest: watch::Sender<Arc<TickFrame>>,
+}
+
+impl Simulation {
+    /// A session with `initial` ships in its first frame (tick 0). An initial ship that
+    /// fails the checks every client's request passes is an error naming it and the field.
+    pub fn new(
+        settings: &SessionSettings,
+        registry: Arc<ShipRegistry>,
+        initial: &[CreateShip],
+    ) -> anyhow::Result<Self> {
+        let mut session = Session::new(settings, registry).context("[session]")?;
+        for (i, ship) in initial.iter().enumerate() {
+            session.create(ship.clone()).map_err(|e| {
+                let at = match &e.body.error.field {
+                    Some(field) => format!("ships[{i}].{field}"),
+                    None => format!("ships[{i}]"),
+                };
+                anyhow::anyhow!("{at}: {}", e.body.error.message)
+            })?;
+        }
+        let started_unix_ns = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos() as u64);
+        let first = Arc::new(session.advance(started_unix_ns / 1_000_000, false));
+        let (requests, inbox) = sync_channel(settings.request_queue);
+        let (latest, _) = watch::channel(first);
+        Ok(Simulation {
+            session,
+            started_unix_ns,
+            queue_capacity: settings.request_queue,
+            requests,
+            inbox,
+            latest,
+        })
+    }
+
+    /// The queue into the tick loop, for a transport.
+    pub fn requests(&self) -> Requests {
+        self.requests.clone()
+    }
+
+    /// The latest frame, updated after every tick.
+    pub fn latest(&self) -> watch::Receiver<Arc<TickFrame>> {
+        self.latest.subscribe()
+    }
+
+    pub fn schedule(&self) -> TickSchedule {
+        *self.session.schedule()
+    }
+
+    /// Wall-clock time of tick 0, ns since the Unix epoch: the session's start.
+    pub fn started_unix_ns(&self) -> u64 {
+        self.started_unix_ns
+    }
+
+    /// Starts the clock: the first frame goes to every sink, then a tick every period
+    /// until [`SimHandle::stop`].
+    pub fn spawn(self, sinks: Vec<Box<dyn FrameSink>>) -> anyhow::Result<SimHandle> {
+        let stats = Arc::new(SimStats {
+            running: AtomicBool::new(true),
+            tick: AtomicU64::new(0),
+            late_ticks: AtomicU64::new(0),
+            requests: AtomicU64::new(0),
+            sinks: sinks
+                .iter()
+                .map(|s| SinkCounters {
+                    name: s.name().to_owned(),
+                    offered: AtomicU64::new(0),
+                    refused: AtomicU64::new(0),
+                })
+                .collect(),
+        });
+        let stop = Arc::new(AtomicBool::new(false));
+        // The loop holds no sender of its own: once every transport has gone, it simply
+        // ticks on without requests.
+        let Simulation {
+            session,
+            started_unix_ns: _,
+            queue_capacity,
+            requests: _,
+            inbox,
+            latest,
+        } = self;
+        let tick_loop = TickLoop {
+            session,
+            queue_capacity,
+            inbox,
+            latest,
+            sinks,
+            stats: stats.clone(),
+            stop: stop.clone(),
+            late_log: Throttle::default(),
+            refusal_log: Throttle::default(),
+        };
+        let thread = std::thread::Builder::new()
+            .name("tick-loop".into())
+            .spawn(move || tick_loop.run())
+            .context("cannot start the tick loop thread")?;
+        Ok(SimHandle {
+            stop,
+            thread: Some(thread),
+            stats,
+        })
+    }
+}
+
+/// Counters of a running loop, shared with whoever reports on it (`/health`).
+#[derive(Debug)]
+pub struct SimStats {
+    running: AtomicBool,
+    tick: AtomicU64,
+    late_ticks: AtomicU64,
+    requests: AtomicU64,
+    sinks: Vec<SinkCounters>,
+}
+
+#[derive(Debug)]
+struct SinkCounters {
+    name: String,
+    offered: AtomicU64,
+    refused: AtomicU64,
+}
+
+/// A copy of the counters at one moment.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StatsSnapshot {
+    /// False once the loop has ended (stopped, or failed).
+    pub running: bool,
+    pub tick: u64,
+    /// Ticks that started more than a tenth of a period after their deadline.
+    pub late_ticks: u64,
+    /// Requests the loop has answered.
+    pub requests: u64,
+    pub sinks: Vec<SinkSnapshot>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SinkSnapshot {
+    pub name: String,
+    pub offered: u64,
+    pub refused: u64,
+}
+
+impl SimStats {
+    pub fn late_ticks(&self) -> u64 {
+        self.late_ticks.load(Ordering::Relaxed)
+    }
+
+    pub fn snapshot(&self) -> StatsSnapshot {
+        StatsSnapshot {
+            running: self.running.load(Ordering::Relaxed),
+            tick: self.tick.load(Ordering::Relaxed),
+            late_ticks: self.late_ticks(),
+            requests: self.requests.load(Ordering::Relaxed),
+            sinks: self
+                .sinks
+                .iter()
+                .map(|s| SinkSnapshot {
+                    name: s.name.clone(),
+                    offered: s.offered.load(Ordering::Relaxed),
+                    refused: s.refused.load(Ordering::Relaxed),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// What a finished run did.
+#[derive(Debug, Clone)]
+pub struct SimReport {
+    pub stats: StatsSnapshot,
+    /// The frame marked `last`.
+    pub last_frame: Arc<TickFrame>,
+}
+
+/// The running loop. Dropping it stops the loop without waiting for it.
+pub struct SimHandle {
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<Arc<TickFrame>>>,
+    stats: Arc<SimStats>,
+}
+
+impl SimHandle {
+    pub fn stats(&self) -> Arc<SimStats> {
+        self.stats.clone()
+    }
+
+    /// Ends the run after the current tick: the loop stops taking requests, runs one last
+    /// tick (applying everything it accepted), hands its frame, marked `last`, to every
+    /// sink, and exits. Blocks for up to one tick.
+    pub fn stop(mut self) -> anyhow::Result<SimReport> {
+        self.stop.store(true, Ordering::Release);
+        let thread = self.thread.take().expect("stop consumes the handle");
+        let last_frame = thread
+            .join()
+            .map_err(|_| anyhow::anyhow!("the tick loop panicked"))?;
+        Ok(SimReport {
+            stats: self.stats.snapshot(),
+            last_frame,
+        })
+    }
+}
+
+impl Drop for SimHandle {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Release);
+    }
+}
+
+/// Lets a log line through at most once per [`LOG_INTERVAL`].
+#[derive(Debug, Default)]
+struct Throttle {
+    last: Option<Instant>,
+    suppressed: u64,
+}
+
+impl Throttle {
+    /// Whether to log now, and how many occurrences the line stands for.
+    fn allow(&mut self, now: Instant) -> Option<u64> {
+        match self.last {
+            Some(t) if now.duration_since(t) < LOG_INTERVAL => {
+                self.suppressed += 1;
+                None
+            }
+            _ => {
+                self.last = Some(now);
+                Some(std::mem::take(&mut self.suppressed) + 1)
+            }
+        }
+    }
+}
+
+struct TickLoop {
+    session: Session,
+    queue_capacity: usize,
+    inbox: Receiver<Request>,
+    latest: watch::Sender<Arc<TickFrame>>,
+    sinks: Vec<Box<dyn FrameSink>>,
+    stats: Arc<SimStats>,
+    stop: Arc<AtomicBool>,
+    late_log: Throttle,
+    refusal_log: Throttle,
+}
+
+/// Marks the loop as ended however it ends, panics included.
+struct RunningFlag(Arc<SimStats>);
+
+impl Drop for RunningFlag {
+    fn drop(&mut self) {
+        self.0.running.store(false, Ordering::Relaxed);
+    }
+}
+
+impl TickLoop {
+    fn run(mut self) -> Arc<TickFrame> {
+        let _running = RunningFlag(self.stats.clone());
+        let schedule = *self.session.schedule();
+        let first = self.latest.borrow().clone();
+        self.offer(&first);
+        let start = Instant::now();
+        loop {
+            let tick = self.session.next_tick();
+            let deadline = schedule.deadline(start, tick);
+            self.serve_until(deadline);
+            let now = Instant::now();
+            if let Some(late) = schedule.lateness(deadline, now) {
+                self.stats.late_ticks.fetch_add(1, Ordering::Relaxed);
+                if let Some(count) = self.late_log.allow(now) {
+                    tracing::warn!(
+                        tick,
+                        late_ms = late.as_secs_f64() * 1e3,
+                        late_ticks = count,
+                        "the tick loop is behind its clock; catching up"
+                    );
+                }
+            }
+            let last = self.stop.load(Ordering::Acquire);
+            let frame = Arc::new(self.session.advance(unix_ms_now(), last));
+            self.stats.tick.store(frame.tick, Ordering::Relaxed);
+            self.latest.send_replace(frame.clone());
+            self.offer(&frame);
+            if last {
+                return frame;
+            }
+        }
+    }
+
+    /// Answers requests as they come until `deadline`, then those already queued (only
+    /// those, so that a flood of requests cannot hold the tick back).
+    fn serve_until(&mut self, deadline: Instant) {
+        loop {
+            let wait = deadline.saturating_duration_since(Instant::now());
+            if wait.is_zero() {
+                break;
+            }
+            match self.inbox.recv_timeout(wait) {
+                Ok(req) => self.handle(req),
+                Err(RecvTimeoutError::Timeout) => break,
+                Err(RecvTimeoutError::Disconnected) => {
+                    std::thread::sleep(wait);
+                    break;
+                }
+            }
+        }
+        for _ in 0..self.queue_capacity {
+            match self.inbox.try_recv() {
+                Ok(req) => self.handle(req),
+                Err(_) => break,
+            }
+        }
+    }
+
+    fn handle(&mut self, req: Request) {
+        self.stats.requests.fetch_add(1, Ordering::Relaxed);
+        self.session.handle(req);
+    }
+
+    fn offer(&mut self, frame: &Arc<TickFrame>) {
+        for (sink, counters) in self.sinks.iter_mut().zip(&self.stats.sinks) {
+            counters.offered.fetch_add(1, Ordering::Relaxed);
+            if sink.offer(frame.clone()) {
+                continue;
+            }
+            counters.refused.fetch_add(1, Ordering::Relaxed);
+            if frame.last {
+                tracing::warn!(
+                    sink = sink.name(),
+                    tick = frame.tick,
+                    "sink refused the last frame"
+                );
+            } else if let Some(count) = self.refusal_log.allow(Instant::now()) {
+                tracing::warn!(
+                    sink = sink.name(),
+                    tick = frame.tick,
+                    refused = count,
+                    "a sink is not keeping up; frames refused"
+                );
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::messages::submit;
+    use client_proto::{HelmOrder, OrderSource};
+    use std::sync::Mutex;
+    use tokio::sync::oneshot;
+
+    /// Keeps every frame it is offered, and refuses every other one.
+    struct Collect {
+        frames: Arc<Mutex<Vec<Arc<TickFrame>>>>,
+        refuse_odd: bool,
+    }
+
+    impl FrameSink for Collect {
+        fn name(&self) -> &str {
+            "collect"
+        }
+        fn offer(&mut self, frame: Arc<TickFrame>) -> bool {
+            let odd = frame.tick % 2 == 1;
+            self.frames.lock().unwrap().push(frame);
+            !(self.refuse_odd && odd)
+        }
+    }
+
+    fn fast() -> SessionSettings {
+        SessionSettings {
+            tick_hz: 50.0,
+            dt_s: 0.01,
+            request_queue: 4,
+            ..Default::default()
+        }
+    }
+
+    fn ship(id: &str) -> CreateShip {
+        CreateShip {
+            id: Some(id.into()),
+            model: "esso-osaka-3m".into(),
+            speed_mps: Some(1.0),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn runs_ticks_answers_requests_and_stops_with_a_last_frame() {
+        let sim =
+            Simulation::new(&fast(), Arc::new(ShipRegistry::builtin()), &[ship("a")]).unwrap();
+        let requests = sim.requests();
+        let mut latest = sim.latest();
+        assert_eq!(latest.borrow().tick, 0);
+        let frames = Arc::new(Mutex::new(Vec::new()));
+        let handle = sim
+            .spawn(vec![Box::new(Collect {
+                frames: frames.clone(),
+                refuse_odd: true,
+            })])
+            .unwrap();
+
+        let (tx, rx) = oneshot::channel();
+        submit(
+            &requests,
+            Request::Helm {
+                id: "a".into(),
+                order: HelmOrder {
+                    rudder_deg: Some(10.0),
+                    rps: None,
+                },
+                source: OrderSource::Scenario,
+                reply: Some(tx),
+            },
+        )
+        .unwrap();
+        let ack = rx.blocking_recv().unwrap().unwrap();
+        assert!(ack.applied_tick >= 1);
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_time()
+            .build()
+            .unwrap();
+        rt.block_on(latest.wait_for(|f| f.tick >= ack.applied_tick + 3))
+            .unwrap();
+        let report = handle.stop().unwrap();
+
+        let frames = frames.lock().unwrap();
+        let ticks: Vec<u64> = frames.iter().map(|f| f.tick).collect();
+        assert_eq!(ticks, (0..ticks.len() as u64).collect::<Vec<_>>());
+        let seqs: Vec<u64> = frames.iter().map(|f| f.states[0].seq).collect();
+        assert_eq!(seqs, ticks, "seq is contiguous from 0");
+        assert!(frames.last().unwrap().last);
+        assert_eq!(frames.iter().filter(|f| f.last).count(), 1);
+        let applied = &frames[ack.applied_tick as usize];
+        assert_eq!(applied.states[0].rudder_order_deg, 10.0);
+        assert_eq!(applied.helm.len(), 1);
+        assert_eq!(
+            frames[ack.applied_tick as usize - 1].states[0].rudder_order_deg,
+            0.0
+        );
+        assert!(frames.last().unwrap().states[0].rudder_deg > 0.0);
+        assert!(!report.stats.running);
+        assert_eq!(report.stats.requests, 1);
+        assert_eq!(report.stats.sinks[0].offered, ticks.len() as u64);
+        assert_eq!(
+            report.stats.sinks[0].refused,
+            ticks.iter().filter(|t| *t % 2 == 1).count() as u64
+        );
+        assert_eq!(report.last_frame.tick, *ticks.last().unwrap());
+
+        // The loop has gone: requests now get a clear refusal.
+        let (tx, _rx) = oneshot::channel();
+        let e = submit(
+            &requests,
+            Request::RemoveShip {
+                id: "a".into(),
+                reply: tx,
+            },
+        )
+        .unwrap_err();
+        assert_eq!(e.body.error.code, "shutting_down");
+    }
+
+    #[test]
+    fn a_full_queue_is_refused_not_waited_for() {
+        let sim = Simulation::new(&fast(), Arc::new(ShipRegistry::builtin()), &[]).unwrap();
+        let requests = sim.requests();
+        let mut replies = Vec::new();
+        let mut busy = None;
+        // The loop is not running, so nothing drains the queue of 4.
+        for i in 0..5 {
+            let (tx, rx) = oneshot::channel();
+            replies.push(rx);
+            if let Err(e) = submit(
+                &requests,
+                Request::RemoveShip {
+                    id: format!("s{i}"),
+                    reply: tx,
+                },
+            ) {
+                busy = Some((i, e));
+            }
+        }
+        let (i, e) = busy.expect("the fifth request is refused");
+        assert_eq!(i, 4);
+        assert_eq!((e.status, e.body.error.code.as_str()), (503, "server_busy"));
+    }
+
+    #[test]
+    fn a_bad_initial_ship_names_its_index_and_field() {
+        let mut bad = ship("b");
+        bad.rps = Some(99.0);
+        let e = Simulation::new(
+            &fast(),
+            Arc::new(ShipRegistry::builtin()),
+            &[ship("a"), bad],
+        )
+        .err()
+        .unwrap();
+        assert!(e.to_string().starts_with("ships[1].rps:"), "{e}");
+    }
+
+    #[test]
+    fn throttle() {
+        let mut t = Throttle::default();
+        let t0 = Instant::now();
+        assert_eq!(t.allow(t0), Some(1));
+        assert_eq!(t.allow(t0 + Duration::from_secs(1)), None);
+        assert_eq!(t.allow(t0 + Duration::from_secs(2)), None);
+        assert_eq!(t.allow(t0 + LOG_INTERVAL), Some(3));
+    }
+}
