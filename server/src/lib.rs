@@ -1,6 +1,7 @@
 //! Wheelhouse: a networked real-time ship bridge simulation server.
 //!
-//! - [`physics`]: the pure MMG ship models and their integrator (no I/O).
+//! - [`physics`]: the pure MMG ship models and their integrator (no I/O), re-exported
+//!   from the `wheelhouse-physics` crate.
 //! - [`ships`]: ship definitions loaded from `config/ships/*.toml` and the built-in presets.
 //! - [`manoeuvre`]: the standard IMO manoeuvres (turning, zigzag, stopping, speed) and
 //!   their metrics, run offline on the physics.
@@ -13,7 +14,9 @@ pub mod cli;
 pub mod config;
 pub mod http;
 pub mod manoeuvre;
-pub mod physics;
+/// The pure physics, a crate of its own (`server/physics`) so that it cannot depend on
+/// any transport.
+pub use wheelhouse_physics as physics;
 pub mod recorder;
 pub mod server;
 pub mod ships;

@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use crate::physics::spec::{PaperCoefficients, StandardCoefficients};
 use crate::physics::{ShipModel, ShipSpec};
 
 /// The presets, as shipped in `config/ships/`.
@@ -118,17 +119,56 @@ pub fn load_file(path: &Path) -> Result<ShipModel, LoadError> {
 
 /// Parses and checks ship-file text; `file` names it in errors.
 pub fn parse(text: &str, file: &str) -> Result<ShipModel, LoadError> {
-    let spec: ShipSpec = toml::from_str(text).map_err(|e| LoadError {
-        file: match e.span() {
-            Some(span) => format!("{file}:{}", line_of(text, span.start)),
-            None => file.to_owned(),
-        },
+    let located = |e: &toml::de::Error| match e.span() {
+        Some(span) => format!("{file}:{}", line_of(text, span.start)),
+        None => file.to_owned(),
+    };
+    let de = toml::Deserializer::parse(text).map_err(|e| LoadError {
+        file: located(&e),
         message: e.message().to_owned(),
+    })?;
+    // serde_path_to_error names the key even where toml's own span cannot.
+    let spec: ShipSpec = serde_path_to_error::deserialize(de).map_err(|e| {
+        let key = e.path().to_string();
+        let inner = e.into_inner();
+        let message = if key.starts_with("hydro") {
+            hydro_error(text).unwrap_or_else(|| format!("{key}: {}", inner.message()))
+        } else {
+            format!("{key}: {}", inner.message())
+        };
+        LoadError {
+            file: located(&inner),
+            message,
+        }
     })?;
     ShipModel::new(spec).map_err(|e| LoadError {
         file: file.to_owned(),
         message: e.to_string(),
     })
+}
+
+/// The precise error inside `[hydro]`. Its `family` tag makes serde buffer the table,
+/// which loses the key path, so the table is parsed again as the family's own struct.
+fn hydro_error(text: &str) -> Option<String> {
+    let mut table: toml::Table = toml::from_str(text).ok()?;
+    let toml::Value::Table(mut hydro) = table.remove("hydro")? else {
+        return Some("hydro: must be a table".to_owned());
+    };
+    let family = hydro.remove("family");
+    let value = toml::Value::Table(hydro);
+    let located = |e: serde_path_to_error::Error<toml::de::Error>| {
+        let path = e.path().to_string();
+        format!("hydro.{path}: {}", e.into_inner().message())
+    };
+    match family.as_ref().and_then(toml::Value::as_str) {
+        Some("paper") => serde_path_to_error::deserialize::<_, PaperCoefficients>(value)
+            .err()
+            .map(located),
+        Some("mmg-standard") => serde_path_to_error::deserialize::<_, StandardCoefficients>(value)
+            .err()
+            .map(located),
+        _ => Some(r#"hydro.family: must be "paper" or "mmg-standard""#.to_owned()),
+    }
 }
 
 fn line_of(text: &str, offset: usize) -> usize {
@@ -166,7 +206,18 @@ mod tests {
 
         let missing = good.replace("tau = 1.45\n", "");
         let e = parse(&missing, "w.toml").unwrap_err();
-        assert!(e.message.contains("tau"), "{e}");
+        assert!(
+            e.message.contains("hydro") && e.message.contains("tau"),
+            "{e}"
+        );
+
+        let family = good.replace("family = \"paper\"", "family = \"abkowitz\"");
+        let e = parse(&family, "u.toml").unwrap_err();
+        assert!(e.message.contains("hydro.family"), "{e}");
+
+        let wrong_type = good.replace("c_p = -0.359", "c_p = \"steep\"");
+        let e = parse(&wrong_type, "v.toml").unwrap_err();
+        assert!(e.message.contains("hydro.c_p"), "{e}");
     }
 
     #[test]

@@ -1,0 +1,354 @@
+//! The `wheelhouse` command line as a user runs it: the manoeuvre commands' JSON keys,
+//! negative rudder angles in both spellings, the files they write, and clear errors.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn wheelhouse(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wheelhouse"))
+        .args(args)
+        // Run outside the repository so that the built-in presets are what is tested.
+        .current_dir(std::env::temp_dir())
+        .output()
+        .expect("the binary runs")
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = wheelhouse(args);
+    assert!(
+        out.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("one JSON object on stdout")
+}
+
+fn keys(v: &Value) -> Vec<String> {
+    v.as_object().unwrap().keys().cloned().collect()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("wheelhouse-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn turning_json_has_the_contract_keys_and_the_expected_figures() {
+    let v = json(&[
+        "manoeuvre",
+        "turning",
+        "--ship",
+        "kvlcc2-l7",
+        "--rudder",
+        "35",
+        "--json",
+    ]);
+    for k in [
+        "advance_m",
+        "transfer_m",
+        "tactical_diameter_m",
+        "steady_turning_diameter_m",
+        "steady_speed_ratio",
+        "time_to_90_s",
+        "length_m",
+        "approach_speed_mps",
+        "rps",
+        "reference_point",
+        "imo",
+    ] {
+        assert!(keys(&v).contains(&k.to_owned()), "missing {k}: {v}");
+    }
+    let l = v["length_m"].as_f64().unwrap();
+    assert!((v["advance_m"].as_f64().unwrap() / l - 3.0808).abs() < 0.01);
+    assert!((v["tactical_diameter_m"].as_f64().unwrap() / l - 3.1183).abs() < 0.01);
+    assert_eq!(v["reference_point"], "midship");
+    assert!(v["imo"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|c| c["pass"] == true));
+}
+
+#[test]
+fn full_scale_ship_gives_the_same_figures_in_lengths() {
+    let model = json(&[
+        "manoeuvre",
+        "turning",
+        "--ship",
+        "kvlcc2-l7",
+        "--rudder",
+        "35",
+        "--json",
+    ]);
+    let ship = json(&[
+        "manoeuvre",
+        "turning",
+        "--ship",
+        "kvlcc2",
+        "--rudder",
+        "35",
+        "--json",
+    ]);
+    let in_l = |v: &Value, k: &str| v[k].as_f64().unwrap() / v["length_m"].as_f64().unwrap();
+    assert!((in_l(&model, "advance_m") - in_l(&ship, "advance_m")).abs() < 0.02);
+}
+
+#[test]
+fn negative_rudder_is_accepted_in_both_spellings() {
+    let a = json(&[
+        "manoeuvre",
+        "turning",
+        "--ship",
+        "esso-osaka-3m",
+        "--rudder",
+        "-35",
+        "--json",
+    ]);
+    let b = json(&[
+        "manoeuvre",
+        "turning",
+        "--ship",
+        "esso-osaka-3m",
+        "--rudder=-35",
+        "--json",
+    ]);
+    assert_eq!(a, b);
+    assert_eq!(a["rudder_deg"], -35.0);
+    assert!(a["transfer_m"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn zigzag_stopping_and_speed_json_keys() {
+    let z = json(&[
+        "manoeuvre",
+        "zigzag",
+        "--ship",
+        "esso-osaka-3m",
+        "--rudder",
+        "10",
+        "--heading",
+        "10",
+        "--first",
+        "port",
+        "--json",
+    ]);
+    for k in [
+        "first_overshoot_deg",
+        "second_overshoot_deg",
+        "initial_turning_time_s",
+        "time_to_first_overshoot_s",
+        "length_m",
+        "approach_speed_mps",
+        "rps",
+    ] {
+        assert!(z[k].is_number(), "zigzag {k}: {z}");
+    }
+    assert_eq!(z["first"], "port");
+    let s = json(&["manoeuvre", "stopping", "--ship", "kvlcc2-l7", "--json"]);
+    for k in [
+        "track_reach_m",
+        "head_reach_m",
+        "lateral_deviation_m",
+        "stopping_time_s",
+        "length_m",
+    ] {
+        assert!(s[k].is_number(), "stopping {k}: {s}");
+    }
+    let v = json(&[
+        "manoeuvre",
+        "speed",
+        "--ship",
+        "esso-osaka-3m",
+        "--rps",
+        "10",
+        "--json",
+    ]);
+    assert!((v["speed_mps"].as_f64().unwrap() - 0.35563).abs() < 1e-5);
+    let astern = json(&[
+        "manoeuvre",
+        "speed",
+        "--ship",
+        "esso-osaka-3m",
+        "--rps",
+        "-10",
+        "--json",
+    ]);
+    assert!(astern["speed_mps"].as_f64().unwrap() < 0.0);
+}
+
+#[test]
+fn files_are_written_and_the_svg_is_well_formed() {
+    let svg = scratch("turn.svg");
+    let csv = scratch("turn.csv");
+    let out = wheelhouse(&[
+        "manoeuvre",
+        "turning",
+        "--ship",
+        "kvlcc2",
+        "--rudder",
+        "35",
+        "--svg",
+        svg.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("IMO advance") && text.contains("PASS"),
+        "{text}"
+    );
+    let doc = std::fs::read_to_string(&svg).unwrap();
+    let tree = roxmltree::Document::parse(&doc).expect("valid XML");
+    assert_eq!(tree.root_element().tag_name().name(), "svg");
+    assert!(
+        tree.descendants()
+            .filter(|n| n.has_tag_name("polygon"))
+            .count()
+            >= 10
+    );
+    let csv_text = std::fs::read_to_string(&csv).unwrap();
+    let rows = csv_text.lines().count();
+    assert!(csv_text.starts_with("t_s,x_m,y_m,heading_deg"));
+    assert!(rows > 1000, "{rows} rows");
+    let z = scratch("zigzag.svg");
+    assert!(wheelhouse(&[
+        "manoeuvre",
+        "zigzag",
+        "--ship",
+        "kvlcc2-l7",
+        "--rudder",
+        "20",
+        "--heading",
+        "20",
+        "--svg",
+        z.to_str().unwrap()
+    ])
+    .status
+    .success());
+    roxmltree::Document::parse(&std::fs::read_to_string(&z).unwrap()).expect("valid XML");
+}
+
+#[test]
+fn bad_input_gets_a_message_and_a_non_zero_exit() {
+    for (args, needle) in [
+        (
+            vec!["manoeuvre", "turning", "--ship", "kvlcc2", "--rudder", "50"],
+            "rudder",
+        ),
+        (
+            vec![
+                "manoeuvre",
+                "turning",
+                "--ship",
+                "titanic",
+                "--rudder",
+                "35",
+            ],
+            "titanic",
+        ),
+        (
+            vec![
+                "manoeuvre",
+                "turning",
+                "--ship",
+                "kvlcc2",
+                "--rudder",
+                "35",
+                "--rps",
+                "99",
+            ],
+            "rps",
+        ),
+        (
+            vec![
+                "manoeuvre",
+                "zigzag",
+                "--ship",
+                "kvlcc2",
+                "--rudder",
+                "10",
+                "--heading",
+                "0",
+            ],
+            "heading",
+        ),
+        (
+            vec![
+                "manoeuvre",
+                "stopping",
+                "--ship",
+                "kvlcc2",
+                "--rps-astern",
+                "1",
+            ],
+            "rps-astern",
+        ),
+        (
+            vec!["manoeuvre", "speed", "--ship", "kvlcc2", "--rps", "nan"],
+            "rps",
+        ),
+        (vec!["manoeuvre", "turning", "--ship", "kvlcc2"], "--rudder"),
+    ] {
+        let out = wheelhouse(&args);
+        assert!(!out.status.success(), "{args:?} should fail");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn a_ship_file_by_path_is_used_and_a_bad_one_is_named() {
+    let good = include_str!("../../config/ships/esso-osaka-3m.toml");
+    let path = scratch("my-ship.toml");
+    std::fs::write(
+        &path,
+        good.replace("id = \"esso-osaka-3m\"", "id = \"my-ship\""),
+    )
+    .unwrap();
+    let v = json(&[
+        "manoeuvre",
+        "speed",
+        "--ship",
+        path.to_str().unwrap(),
+        "--rps",
+        "10",
+        "--json",
+    ]);
+    assert_eq!(v["ship"], "my-ship");
+    let bad = scratch("bad-ship.toml");
+    std::fs::write(&bad, good.replace("c_p = -0.359", "c_p = \"steep\"")).unwrap();
+    let out = wheelhouse(&[
+        "manoeuvre",
+        "speed",
+        "--ship",
+        bad.to_str().unwrap(),
+        "--rps",
+        "10",
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad-ship.toml") && err.contains("c_p"),
+        "{err}"
+    );
+}
+
+#[test]
+fn ships_lists_every_preset() {
+    let out = wheelhouse(&["ships", "--json"]);
+    assert!(out.status.success());
+    let list: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ids: Vec<_> = list
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["id"].as_str().unwrap())
+        .collect();
+    for id in ["esso-osaka-3m", "esso-osaka", "kvlcc2-l7", "kvlcc2"] {
+        assert!(ids.contains(&id), "{ids:?}");
+    }
+}
