@@ -288,6 +288,11 @@ impl Session {
         source: OrderSource,
         acknowledged: bool,
     ) -> Result<HelmAck, ApiError> {
+        // An id no ship can have is not an order for any ship: there is nothing to
+        // record it against (ids become record topics and key segments).
+        if !client_proto::is_valid_ship_id(id) {
+            return Err(unknown_ship(id));
+        }
         let result = self.check_order(id, &order);
         let received_tick = self.current_tick();
         let applied_tick = self.next_tick();
