@@ -5,6 +5,7 @@
 //! inputs. A step whose result is not finite is refused rather than returned.
 
 use super::actuators::rps_at;
+use super::kinematics::Helm;
 use super::model::{ShipModel, STATE_LEN};
 use super::state::{Controls, Environment, ShipState};
 
@@ -45,10 +46,42 @@ pub fn rk4_step(
         state.v_mps,
         state.r_radps,
     ];
-    let k1 = model.derivatives(&y0, delta_0, n_0, env);
-    let k2 = model.derivatives(&axpy(&y0, half, &k1), delta_half, n_half, env);
-    let k3 = model.derivatives(&axpy(&y0, half, &k2), delta_half, n_half, env);
-    let k4 = model.derivatives(&axpy(&y0, dt, &k3), delta_1, n_1, env);
+    // One sine and cosine per distinct rudder angle, and the heading's stages rotated
+    // from the step's start instead of one sincos each.
+    let helm_0 = Helm::new(delta_0);
+    let helm_half = if delta_half == delta_0 {
+        helm_0
+    } else {
+        Helm::new(delta_half)
+    };
+    let helm_1 = if delta_1 == delta_half {
+        helm_half
+    } else {
+        Helm::new(delta_1)
+    };
+    let heading = libm::sincos(y0[2]);
+    let k1 = model.derivatives_at(&y0, heading, &helm_0, n_0, env);
+    let k2 = model.derivatives_at(
+        &axpy(&y0, half, &k1),
+        rotated(heading, half * k1[2]),
+        &helm_half,
+        n_half,
+        env,
+    );
+    let k3 = model.derivatives_at(
+        &axpy(&y0, half, &k2),
+        rotated(heading, half * k2[2]),
+        &helm_half,
+        n_half,
+        env,
+    );
+    let k4 = model.derivatives_at(
+        &axpy(&y0, dt, &k3),
+        rotated(heading, dt * k3[2]),
+        &helm_1,
+        n_1,
+        env,
+    );
     let sixth = dt / 6.0;
     let mut y = [0.0; STATE_LEN];
     for i in 0..STATE_LEN {
@@ -71,6 +104,22 @@ pub fn rk4_step(
     }
 }
 
+/// (sin, cos) of ψ + Δ from those of ψ. A stage's heading change Δ is small, where
+/// short Taylor series for sin Δ and cos Δ are exact to well below an ulp (|Δ| ≤ 0.1:
+/// truncation < 3·10⁻¹⁹); larger changes, from extreme states, take the library call.
+#[inline]
+fn rotated((sin_psi, cos_psi): (f64, f64), delta: f64) -> (f64, f64) {
+    if delta.abs() > 0.1 {
+        let (s, c) = libm::sincos(delta);
+        return (sin_psi * c + cos_psi * s, cos_psi * c - sin_psi * s);
+    }
+    let d2 = delta * delta;
+    let s = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))));
+    let c = 1.0
+        - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0))));
+    (sin_psi * c + cos_psi * s, cos_psi * c - sin_psi * s)
+}
+
 #[inline]
 fn axpy(y: &[f64; STATE_LEN], h: f64, k: &[f64; STATE_LEN]) -> [f64; STATE_LEN] {
     let mut out = [0.0; STATE_LEN];
@@ -78,4 +127,23 @@ fn axpy(y: &[f64; STATE_LEN], h: f64, k: &[f64; STATE_LEN]) -> [f64; STATE_LEN] 
         out[i] = y[i] + h * k[i];
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::rotated;
+
+    #[test]
+    fn rotation_matches_the_library_to_a_few_ulps() {
+        for psi in [0.0, 0.7, -2.9, 3.1, 12.0] {
+            for delta in [0.0, 1e-9, -3e-4, 0.02, -0.0999, 0.1, 0.5, -2.0] {
+                let (s, c) = rotated(libm::sincos(psi), delta);
+                let (es, ec) = libm::sincos(psi + delta);
+                assert!(
+                    (s - es).abs() < 1e-15 && (c - ec).abs() < 1e-15,
+                    "{psi} {delta}"
+                );
+            }
+        }
+    }
 }

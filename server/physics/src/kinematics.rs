@@ -43,3 +43,45 @@ pub fn yaw_rate_split(rl: f64, speed: f64, max_r: f64, crossflow_cd: f64) -> (f6
     let excess = -(crossflow_cd / 32.0) * (rl * rl.abs() - rl_s * rl_s.abs());
     (rl_s, excess)
 }
+
+/// The through-water motion a force evaluation needs, with the costly parts computed once:
+/// the speed and the drift angle. Astern the models mirror the ship fore and aft, whose
+/// drift angle atan2(−v, |u|) is the same number, so one angle serves both.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    pub u: f64,
+    pub v: f64,
+    pub r: f64,
+    pub speed: f64,
+    /// atan2(−v, |u|).
+    pub beta: f64,
+}
+
+impl Motion {
+    #[inline]
+    pub fn new(u: f64, v: f64, r: f64) -> Self {
+        Motion {
+            u,
+            v,
+            r,
+            speed: (u * u + v * v).sqrt(),
+            beta: drift_angle(u.abs(), v),
+        }
+    }
+}
+
+/// A rudder angle with its sine and cosine, computed once per distinct angle of a step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Helm {
+    pub delta: f64,
+    pub sin: f64,
+    pub cos: f64,
+}
+
+impl Helm {
+    #[inline]
+    pub fn new(delta: f64) -> Self {
+        let (sin, cos) = libm::sincos(delta);
+        Helm { delta, sin, cos }
+    }
+}

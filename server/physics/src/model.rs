@@ -2,6 +2,7 @@
 //! formulas need, and the derivative function the integrator calls.
 
 use super::actuators::Actuators;
+use super::kinematics::{Helm, Motion};
 use super::paper::{Forces, PaperModel};
 use super::spec::{Family, ShipSpec, SpecError};
 use super::standard::StandardModel;
@@ -75,7 +76,6 @@ impl ShipModel {
     }
 
     /// d/dt of `[x, y, ψ, u, v, r]` for rudder angle `delta` and revolutions `n`.
-    #[inline]
     pub fn derivatives(
         &self,
         s: &[f64; STATE_LEN],
@@ -83,12 +83,26 @@ impl ShipModel {
         n: f64,
         env: &Environment,
     ) -> [f64; STATE_LEN] {
-        let [_, _, psi, u, v, r] = *s;
+        self.derivatives_at(s, libm::sincos(s[2]), &Helm::new(delta), n, env)
+    }
+
+    /// [`Self::derivatives`] with the heading's sine and cosine and the rudder's given,
+    /// which the integrator computes more cheaply than one call per stage.
+    #[inline]
+    pub fn derivatives_at(
+        &self,
+        s: &[f64; STATE_LEN],
+        (sin_psi, cos_psi): (f64, f64),
+        helm: &Helm,
+        n: f64,
+        env: &Environment,
+    ) -> [f64; STATE_LEN] {
+        let [_, _, _, u, v, r] = *s;
+        let motion = Motion::new(u, v, r);
         let acc = match &self.hydro {
-            Hydro::Paper(m) => m.accelerations(u, v, r, delta, n),
-            Hydro::Standard(m) => m.accelerations(u, v, r, delta, n),
+            Hydro::Paper(m) => m.accelerations(&motion, helm, n),
+            Hydro::Standard(m) => m.accelerations(&motion, helm, n),
         };
-        let (sin_psi, cos_psi) = libm::sincos(psi);
         [
             u * cos_psi - v * sin_psi + env.current_north_mps,
             u * sin_psi + v * cos_psi + env.current_east_mps,

@@ -26,7 +26,7 @@
 //! revolutions use the minimal defined model of mmg-notes §4.4, whose constants live in
 //! the ship file's `[low_speed]` table.
 
-use super::kinematics::{clamp_abs, drift_angle, saturated_ratio, yaw_rate_split};
+use super::kinematics::{clamp_abs, saturated_ratio, yaw_rate_split, Helm, Motion};
 use super::spec::{GammaRule, LowSpeed, PaperCoefficients, Particulars, SlipForm};
 
 /// The paper's model with every dimensional constant precomputed.
@@ -107,10 +107,11 @@ impl PaperModel {
         }
     }
 
-    /// Accelerations (u̇, v̇, ṙ) from eq. 1 for through-water velocities and actuators.
+    /// Accelerations (u̇, v̇, ṙ) from eq. 1 for through-water motion and actuators.
     #[inline]
-    pub fn accelerations(&self, u: f64, v: f64, r: f64, delta: f64, n: f64) -> [f64; 3] {
-        let f = self.forces(u, v, r, delta, n);
+    pub fn accelerations(&self, m: &Motion, helm: &Helm, n: f64) -> [f64; 3] {
+        let f = self.forces_at(m, helm, n);
+        let (u, v, r) = (m.u, m.v, m.r);
         [
             (f.x + self.sway_mass * v * r) * self.inv_surge_mass,
             (f.y - self.surge_mass * u * r) * self.inv_sway_mass,
@@ -119,12 +120,16 @@ impl PaperModel {
     }
 
     /// X, Y, N of eq. 2 (calm water: the disturbance terms are applied by the caller).
-    #[inline]
     pub fn forces(&self, u: f64, v: f64, r: f64, delta: f64, n: f64) -> Forces {
-        let hull = self.hull(u, v, r);
-        let wake = self.wake_factor(u, v, r);
-        let x_p = self.propeller_thrust(u * wake, n);
-        let rudder = self.rudder(u, v, r, delta, n, wake);
+        self.forces_at(&Motion::new(u, v, r), &Helm::new(delta), n)
+    }
+
+    #[inline]
+    pub fn forces_at(&self, m: &Motion, helm: &Helm, n: f64) -> Forces {
+        let hull = self.hull(m);
+        let wake = self.wake_factor(m);
+        let x_p = self.propeller_thrust(m.u * wake, n);
+        let rudder = self.rudder(m, helm, n, wake);
         Forces {
             x: hull.x + x_p + rudder.x,
             y: hull.y + rudder.y,
@@ -136,11 +141,11 @@ impl PaperModel {
     /// (mmg-notes §4.4): mirroring through the midship plane maps (u, v, r) to
     /// (−u, v, −r) and (X, Y, N) to (−X, Y, −N).
     #[inline]
-    pub fn hull(&self, u: f64, v: f64, r: f64) -> Forces {
-        if u >= 0.0 {
-            self.hull_ahead(u, v, r)
+    pub fn hull(&self, m: &Motion) -> Forces {
+        if m.u >= 0.0 {
+            self.hull_ahead(m, m.r)
         } else {
-            let f = self.hull_ahead(-u, v, -r);
+            let f = self.hull_ahead(m, -m.r);
             Forces {
                 x: -f.x,
                 y: f.y,
@@ -153,11 +158,11 @@ impl PaperModel {
     /// U²r′² = (rL)², U²βr′ = βrLU, U²βr′² = β(rL)². Drift and yaw rate are held at the
     /// edge of the fitted range (`[low_speed]`), and yaw beyond it is damped by cross-flow
     /// drag, so that a ship turning on the spot slows its turn.
-    fn hull_ahead(&self, u: f64, v: f64, r: f64) -> Forces {
+    fn hull_ahead(&self, m: &Motion, r: f64) -> Forces {
         let c = &self.c;
-        let u2 = u * u + v * v;
-        let speed = u2.sqrt();
-        let b = clamp_abs(drift_angle(u, v), self.max_drift_rad);
+        let speed = m.speed;
+        let u2 = speed * speed;
+        let b = clamp_abs(m.beta, self.max_drift_rad);
         let (rl, n_crossflow) =
             yaw_rate_split(r * self.length, speed, self.max_yaw_rate, self.crossflow_cd);
         // Products of the primed variables, each already multiplied by U².
@@ -194,13 +199,12 @@ impl PaperModel {
     /// 1 − w_P, eq. 5, as printed, with its argument v′ + x′_P r′ saturated at the vertex
     /// of the parabola. Going astern the propeller sees no hull wake (w_P = 0).
     #[inline]
-    pub fn wake_factor(&self, u: f64, v: f64, r: f64) -> f64 {
-        if u < 0.0 {
+    pub fn wake_factor(&self, m: &Motion) -> f64 {
+        if m.u < 0.0 {
             return 1.0;
         }
         let c = &self.c;
-        let speed = (u * u + v * v).sqrt();
-        let z = saturated_ratio(v + c.x_p * self.length * r, speed, self.wake_arg_max);
+        let z = saturated_ratio(m.v + c.x_p * self.length * m.r, m.speed, self.wake_arg_max);
         (1.0 - c.w_p0) + c.tau * z.abs() + c.c_p * z * z
     }
 
@@ -232,10 +236,10 @@ impl PaperModel {
     }
 
     /// Rudder forces, eqs. 6–9.
-    fn rudder(&self, u: f64, v: f64, r: f64, delta: f64, n: f64, wake: f64) -> Forces {
+    fn rudder(&self, m: &Motion, helm: &Helm, n: f64, wake: f64) -> Forces {
         let c = &self.c;
-        let speed = (u * u + v * v).sqrt();
-        let stbd = delta >= 0.0;
+        let (u, r, speed) = (m.u, m.r, m.speed);
+        let stbd = helm.delta >= 0.0;
         let big_c = if stbd { c.c_stbd } else { c.c_port };
         // w_R = w_R0 w_P / w_P0 (eq. 9); with no hull wake astern, none at the rudder.
         let w_p = 1.0 - wake;
@@ -256,10 +260,11 @@ impl PaperModel {
         // β′_R = β − l′_R r′, formed as (βU − l′_R rL)/U saturated at ±π/2. Going astern
         // the kinematics are mirrored as for the hull, and the inflow-angle term changes
         // sign (reversed flow, mmg-notes §4.4).
-        let (beta, r_m, flow_sign, factor) = if u >= 0.0 {
-            (drift_angle(u, v), r, 1.0, 1.0)
+        let beta = m.beta;
+        let (r_m, flow_sign, factor) = if u >= 0.0 {
+            (r, 1.0, 1.0)
         } else {
-            (drift_angle(-u, v), -r, -1.0, self.reversed_flow_factor)
+            (-r, -1.0, self.reversed_flow_factor)
         };
         let beta_r = saturated_ratio(
             beta * speed - c.l_r * r_m * self.length,
@@ -282,9 +287,10 @@ impl PaperModel {
                 }
             }
         };
-        let alpha_r = delta - flow_sign * gamma * beta_r;
-        let f_n = factor * self.rudder_scale * u_r2 * libm::sin(alpha_r);
-        let (sin_d, cos_d) = libm::sincos(delta);
+        // sin α_R = sin δ cos(γβ′_R) − cos δ sin(γβ′_R), with δ's sine and cosine shared.
+        let (sin_g, cos_g) = libm::sincos(flow_sign * gamma * beta_r);
+        let (sin_d, cos_d) = (helm.sin, helm.cos);
+        let f_n = factor * self.rudder_scale * u_r2 * (sin_d * cos_g - cos_d * sin_g);
         Forces {
             x: -(1.0 - c.t_r) * f_n * sin_d,
             y: -(1.0 + c.a_h) * f_n * cos_d,

@@ -17,7 +17,7 @@
 //! yaw beyond that is damped by cross-flow drag, as for the paper's model. Astern and reversed revolutions use the minimal
 //! model of mmg-notes §4.4, as for the paper's model.
 
-use super::kinematics::{clamp_abs, drift_angle, saturated_ratio, yaw_rate_split};
+use super::kinematics::{clamp_abs, saturated_ratio, yaw_rate_split, Helm, Motion};
 use super::paper::Forces;
 use super::spec::{LowSpeed, Particulars, StandardCoefficients};
 
@@ -85,8 +85,9 @@ impl StandardModel {
 
     /// (u̇, v̇_m, ṙ) from the equations of motion about midship.
     #[inline]
-    pub fn accelerations(&self, u: f64, v: f64, r: f64, delta: f64, n: f64) -> [f64; 3] {
-        let f = self.forces(u, v, r, delta, n);
+    pub fn accelerations(&self, motion: &Motion, helm: &Helm, n: f64) -> [f64; 3] {
+        let f = self.forces_at(motion, helm, n);
+        let (u, v, r) = (motion.u, motion.v, motion.r);
         let m = self.mass;
         let u_dot = (f.x + self.sway_mass * v * r + self.x_g * m * r * r) / self.surge_mass;
         let rhs_y = f.y - self.surge_mass * u * r;
@@ -99,13 +100,17 @@ impl StandardModel {
         ]
     }
 
-    #[inline]
     pub fn forces(&self, u: f64, v: f64, r: f64, delta: f64, n: f64) -> Forces {
-        let hull = self.hull(u, v, r);
-        let wake = self.wake_factor(u, v, r);
-        let u_p = u * wake;
+        self.forces_at(&Motion::new(u, v, r), &Helm::new(delta), n)
+    }
+
+    #[inline]
+    pub fn forces_at(&self, m: &Motion, helm: &Helm, n: f64) -> Forces {
+        let hull = self.hull(m);
+        let wake = self.wake_factor(m);
+        let u_p = m.u * wake;
         let x_p = self.propeller_thrust(u_p, n);
-        let rudder = self.rudder(u, v, r, delta, n, u_p);
+        let rudder = self.rudder(m, helm, n, u_p);
         Forces {
             x: hull.x + x_p + rudder.x,
             y: hull.y + rudder.y,
@@ -115,11 +120,11 @@ impl StandardModel {
 
     /// Hull forces; astern by the fore-aft mirror of mmg-notes §4.4.
     #[inline]
-    pub fn hull(&self, u: f64, v: f64, r: f64) -> Forces {
-        if u >= 0.0 {
-            self.hull_ahead(u, v, r)
+    pub fn hull(&self, m: &Motion) -> Forces {
+        if m.u >= 0.0 {
+            self.hull_ahead(m, m.r)
         } else {
-            let f = self.hull_ahead(-u, v, -r);
+            let f = self.hull_ahead(m, -m.r);
             Forces {
                 x: -f.x,
                 y: f.y,
@@ -128,10 +133,10 @@ impl StandardModel {
         }
     }
 
-    fn hull_ahead(&self, u: f64, v: f64, r: f64) -> Forces {
+    fn hull_ahead(&self, m: &Motion, r: f64) -> Forces {
         let c = &self.c;
-        let u2 = u * u + v * v;
-        let speed = u2.sqrt();
+        let (v, speed) = (m.v, m.speed);
+        let u2 = speed * speed;
         // v′ = v/U is at most 1 in magnitude; beyond the fitted drift it is held.
         let vp = clamp_abs(saturated_ratio(v, speed, 1.0), self.max_drift_sin);
         let (rl, n_crossflow) =
@@ -169,16 +174,14 @@ impl StandardModel {
     /// 1 − w_P, exponential form; β_P = β − x′_P r′ formed as (βU − x′_P rL)/U and held at
     /// ±π at low speed, where e^{−C₁|β_P|} is negligible anyway. No hull wake astern.
     #[inline]
-    pub fn wake_factor(&self, u: f64, v: f64, r: f64) -> f64 {
-        if u < 0.0 {
+    pub fn wake_factor(&self, m: &Motion) -> f64 {
+        if m.u < 0.0 {
             return 1.0;
         }
         let c = &self.c;
-        let speed = (u * u + v * v).sqrt();
-        let beta = drift_angle(u, v);
         let beta_p = saturated_ratio(
-            beta * speed - c.x_p * r * self.length,
-            speed,
+            m.beta * m.speed - c.x_p * m.r * self.length,
+            m.speed,
             std::f64::consts::PI,
         );
         let c_2 = if beta_p > 0.0 {
@@ -211,10 +214,10 @@ impl StandardModel {
         }
     }
 
-    fn rudder(&self, u: f64, v: f64, r: f64, delta: f64, n: f64, u_p: f64) -> Forces {
+    fn rudder(&self, m: &Motion, helm: &Helm, n: f64, u_p: f64) -> Forces {
         let c = &self.c;
-        let speed = (u * u + v * v).sqrt();
-        let (u_r, beta, r_m, flow_sign, factor) = if u >= 0.0 {
+        let (u, r, speed, beta) = (m.u, m.r, m.speed, m.beta);
+        let (u_r, r_m, flow_sign, factor) = if u >= 0.0 {
             // √(u_p² + 8K_T n²D²/π) with K_T n²D² = k₀n²D² + k₁nDu_p + k₂u_p²; for n ≤ 0
             // the race is evaluated at n = 0 (no race, continuous through n = 0).
             let n_race = n.max(0.0);
@@ -225,11 +228,11 @@ impl StandardModel {
                 .sqrt();
             let inner = u_p + c.kappa * (jet - u_p);
             let u_r = c.epsilon * (self.eta * inner * inner + (1.0 - self.eta) * u_p * u_p).sqrt();
-            (u_r, drift_angle(u, v), r, 1.0, 1.0)
+            (u_r, r, 1.0, 1.0)
         } else {
             // Reversed inflow: no race; |u_R| with the inflow-angle term reversed.
             let u_r = c.epsilon * u_p.abs();
-            (u_r, drift_angle(-u, v), -r, -1.0, self.reversed_flow_factor)
+            (u_r, -r, -1.0, self.reversed_flow_factor)
         };
         // v_R = Uγ_Rβ_R = γ_R(βU − l′_R rL): no division by U.
         let beta_r_u = beta * speed - c.l_r * r_m * self.length;
@@ -239,7 +242,7 @@ impl StandardModel {
             c.gamma_r_minus
         };
         let v_r = gamma * beta_r_u;
-        let (sin_d, cos_d) = libm::sincos(delta);
+        let (sin_d, cos_d) = (helm.sin, helm.cos);
         // U_R² sin α_R = U_R (u_R sin δ − v_R cos δ), α_R = δ − atan(v_R/u_R).
         let u_r_total = (u_r * u_r + v_r * v_r).sqrt();
         let f_n = factor * self.rudder_scale * u_r_total * (u_r * sin_d - flow_sign * v_r * cos_d);
