@@ -186,7 +186,7 @@ impl ServerConfig {
             None if Path::new(DEFAULT_SHIPS_DIR).is_dir() => PathBuf::from(DEFAULT_SHIPS_DIR),
             None => return Ok(ShipRegistry::builtin()),
         };
-        Ok(ShipRegistry::with_dir(&dir).context("ships_dir")?)
+        ShipRegistry::with_dir(&dir).context("ships_dir")
     }
 
     /// The create requests of the initial fleet.
@@ -291,8 +291,10 @@ mod tests {
         let e = c.check().unwrap_err().to_string();
         assert!(e.starts_with("ships[0].model:"), "{e}");
 
-        let mut c = ServerConfig::default();
-        c.ships_dir = Some("/nonexistent/ships".into());
+        let c = ServerConfig {
+            ships_dir: Some("/nonexistent/ships".into()),
+            ..Default::default()
+        };
         let e = format!("{:#}", c.check().unwrap_err());
         assert!(e.starts_with("ships_dir:"), "{e}");
     }

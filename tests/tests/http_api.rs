@@ -347,7 +347,13 @@ async fn bad_requests_get_their_status_and_change_nothing() {
         r#"{{"rudder_deg": 1, "pad": "{}"}}"#,
         "x".repeat(100 * 1024)
     );
-    let cases: Vec<(Method, &str, Option<&str>, (u16, &str, Option<&str>))> = vec![
+    type Case<'a> = (
+        Method,
+        &'a str,
+        Option<&'a str>,
+        (u16, &'a str, Option<&'a str>),
+    );
+    let cases: Vec<Case> = vec![
         // Not JSON.
         (
             Method::POST,

@@ -4,6 +4,7 @@
 //! overriding it, so that tests and several servers side by side can each take their
 //! own ports and directories without a file of their own.
 
+use std::io::IsTerminal as _;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
@@ -75,9 +76,7 @@ impl ServeArgs {
             .config
             .as_ref()
             .map_or("<default config>".to_owned(), |p| p.display().to_string());
-        config
-            .check()
-            .with_context(|| format!("{source} (with the command-line options)"))?;
+        config.check().with_context(|| source.clone())?;
         Ok(config)
     }
 }
@@ -89,6 +88,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
                 .unwrap_or_else(|_| "info,zenoh=warn".into()),
         )
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::stderr().is_terminal())
         .try_init();
     let config = args.config()?;
     let runtime = tokio::runtime::Builder::new_multi_thread()

@@ -72,7 +72,8 @@ pub fn ship_state(
         speed_mps: s.speed_mps(),
         sog_kn: sog_mps / MPS_PER_KNOT,
         cog_deg,
-        drift_deg: kinematics::drift_angle(s.u_mps, s.v_mps).to_degrees(),
+        // + 0.0 turns the −0 of a ship with no sway into a plain 0 on the wire.
+        drift_deg: kinematics::drift_angle(s.u_mps, s.v_mps).to_degrees() + 0.0,
         rudder_deg: s.rudder_rad.to_degrees(),
         rudder_order_deg: orders.rudder_deg,
         rps: s.rps,
@@ -148,6 +149,6 @@ mod tests {
         let m = ship_state(stamp(), &s, &Orders::default(), &Environment::CALM, &plane);
         assert!(close(m.cog_deg, 200.0));
         assert_eq!(m.sog_kn, 0.0);
-        assert_eq!(m.drift_deg, 0.0);
+        assert_eq!(m.drift_deg.to_bits(), 0.0f64.to_bits());
     }
 }
