@@ -352,3 +352,54 @@ fn ships_lists_every_preset() {
         assert!(ids.contains(&id), "{ids:?}");
     }
 }
+
+#[test]
+fn mcap_output_holds_every_step_on_the_server_channels() {
+    let path = scratch("turn.mcap");
+    let csv = scratch("turn-for-mcap.csv");
+    let out = wheelhouse(&[
+        "manoeuvre",
+        "turning",
+        "--ship",
+        "esso-osaka-3m",
+        "--rudder",
+        "35",
+        "--mcap",
+        path.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let steps = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
+    let bytes = std::fs::read(&path).unwrap();
+    let mut states = 0;
+    let mut fixes = 0;
+    let mut orders = 0;
+    let mut last_seq = None;
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = message.unwrap();
+        match m.channel.topic.as_str() {
+            "/ships/esso-osaka-3m/state" => {
+                let v: Value = serde_json::from_slice(&m.data).unwrap();
+                let seq = v["seq"].as_u64().unwrap();
+                assert_eq!(seq, last_seq.map_or(0, |s| s + 1));
+                last_seq = Some(seq);
+                states += 1;
+            }
+            "/ships/esso-osaka-3m/location" => fixes += 1,
+            "/ships/esso-osaka-3m/helm" => orders += 1,
+            _ => {}
+        }
+    }
+    assert_eq!(states, steps);
+    assert_eq!(fixes, steps);
+    assert_eq!(orders, 1, "the rudder order at t = 0");
+    let summary = mcap::Summary::read(&bytes)
+        .unwrap()
+        .expect("a finished file");
+    assert!(summary.stats.unwrap().message_count >= (2 * steps) as u64);
+}

@@ -12,7 +12,13 @@ use crate::manoeuvre::run::Run;
 use crate::manoeuvre::trace::to_csv;
 use crate::manoeuvre::zigzag::Side;
 use crate::manoeuvre::{speed, stopping, svg, turning, zigzag, Conditions};
-use crate::physics::DEFAULT_DT_S;
+use crate::physics::{Controls, DEFAULT_DT_S};
+use crate::recorder::{RecorderSettings, Recording, SessionInfo};
+use crate::sim::messages::TickFrame;
+use crate::sim::session::unix_ms_now;
+use crate::sim::settings::SessionSettings;
+use crate::sim::snapshot::{ship_state, Orders, Stamp};
+use client_proto::{HelmOrder, HelmRecord, OrderSource, ShipStatus};
 
 #[derive(Debug, Clone, clap::Subcommand)]
 pub enum ManoeuvreCommand {
@@ -97,6 +103,9 @@ pub struct Output {
     /// Write the trajectory (or, for a zigzag, heading and rudder against time) as SVG.
     #[arg(long, value_name = "FILE")]
     svg: Option<PathBuf>,
+    /// Write every step as an MCAP recording (the server's channels), for Foxglove.
+    #[arg(long, value_name = "FILE")]
+    mcap: Option<PathBuf>,
 }
 
 pub fn run(cmd: ManoeuvreCommand) -> anyhow::Result<()> {
@@ -275,6 +284,9 @@ fn finish<T: Serialize>(
     if let (Some(path), Some(text)) = (&output.svg, svg_text) {
         write(path, &text)?;
     }
+    if let Some(path) = &output.mcap {
+        write_mcap(path, run).with_context(|| format!("writing {}", path.display()))?;
+    }
     if output.json {
         println!("{}", serde_json::to_string(result)?);
         return Ok(());
@@ -297,6 +309,77 @@ fn finish<T: Serialize>(
             if c.pass { "PASS" } else { "FAIL" }
         );
     }
+    Ok(())
+}
+
+/// The run as a recording: one frame per integrator step (the manoeuvre's own time grid,
+/// events included), with the orders it gave as helm records, at the default session
+/// origin so that Foxglove's map shows the track.
+fn write_mcap(path: &Path, run: &Run) -> anyhow::Result<()> {
+    let session = SessionSettings::default();
+    let plane = session.plane();
+    let started_unix_ns = unix_ms_now() * 1_000_000;
+    let info = SessionInfo {
+        started_unix_ns,
+        origin_lat_deg: session.origin_lat_deg,
+        origin_lon_deg: session.origin_lon_deg,
+        tick_hz: 1.0 / run.dt,
+        dt_s: run.dt,
+        version: env!("CARGO_PKG_VERSION").to_owned(),
+        models: vec![run.model.spec.clone()],
+    };
+    let mut recording = Recording::create(path, &RecorderSettings::default(), &info)?;
+    let id = run.model.id();
+    let mut previous: Option<Controls> = None;
+    for (i, sample) in run.samples.iter().enumerate() {
+        let tick = i as u64;
+        let wall_time_unix_ms = (started_unix_ns / 1_000_000) + (sample.t * 1000.0) as u64;
+        // A sample holds the orders of the step that led to it; the orders in force from
+        // this instant on are those of the next sample.
+        let controls = run.samples.get(i + 1).unwrap_or(sample).controls;
+        let orders = Orders {
+            rudder_deg: controls.rudder_order_rad.to_degrees(),
+            rps: controls.rps_order,
+        };
+        let mut frame = TickFrame {
+            tick,
+            sim_time_s: sample.t,
+            wall_time_unix_ms,
+            ..TickFrame::default()
+        };
+        if previous != Some(controls) {
+            frame.helm.push(HelmRecord {
+                id: id.to_owned(),
+                source: OrderSource::Scenario,
+                order: HelmOrder {
+                    rudder_deg: Some(orders.rudder_deg),
+                    rps: Some(orders.rps),
+                },
+                accepted: true,
+                error: None,
+                received_tick: tick,
+                applied_tick: Some(tick),
+                sim_time_s: sample.t,
+                wall_time_unix_ms,
+            });
+            previous = Some(controls);
+        }
+        let stamp = Stamp {
+            id,
+            model: id,
+            tick,
+            seq: tick,
+            sim_time_s: sample.t,
+            wall_time_unix_ms,
+            status: ShipStatus::Ok,
+        };
+        frame
+            .states
+            .push(ship_state(stamp, &sample.state, &orders, &run.env, &plane));
+        frame.last = i + 1 == run.samples.len();
+        recording.write_frame(&frame)?;
+    }
+    recording.finish()?;
     Ok(())
 }
 
