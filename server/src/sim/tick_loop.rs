@@ -500,6 +500,56 @@ mod tests {
         assert_eq!(e.body.error.code, "shutting_down");
     }
 
+    /// A sink that breaks its contract once, holding the loop for several ticks.
+    struct Stall {
+        ticks: Arc<Mutex<Vec<(u64, f64)>>>,
+        period: Duration,
+    }
+
+    impl FrameSink for Stall {
+        fn name(&self) -> &str {
+            "stall"
+        }
+        fn offer(&mut self, frame: Arc<TickFrame>) -> bool {
+            if frame.tick == 2 {
+                std::thread::sleep(self.period * 4);
+            }
+            self.ticks
+                .lock()
+                .unwrap()
+                .push((frame.tick, frame.sim_time_s));
+            true
+        }
+    }
+
+    #[test]
+    fn a_late_loop_counts_its_late_ticks_and_catches_up_without_skipping() {
+        let sim =
+            Simulation::new(&fast(), Arc::new(ShipRegistry::builtin()), &[ship("a")]).unwrap();
+        let period = sim.schedule().period();
+        let mut latest = sim.latest();
+        let ticks = Arc::new(Mutex::new(Vec::new()));
+        let handle = sim
+            .spawn(vec![Box::new(Stall {
+                ticks: ticks.clone(),
+                period,
+            })])
+            .unwrap();
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .enable_time()
+            .build()
+            .unwrap();
+        rt.block_on(latest.wait_for(|f| f.tick >= 10)).unwrap();
+        let report = handle.stop().unwrap();
+        assert!(report.stats.late_ticks >= 1, "{:?}", report.stats);
+        let ticks = ticks.lock().unwrap();
+        for (i, &(tick, sim_time_s)) in ticks.iter().enumerate() {
+            assert_eq!(tick, i as u64, "no tick skipped");
+            assert_eq!(sim_time_s, (tick as f64 * 2.0) * 0.01);
+        }
+        assert!(ticks.len() > 10);
+    }
+
     #[test]
     fn a_full_queue_is_refused_not_waited_for() {
         let sim = Simulation::new(&fast(), Arc::new(ShipRegistry::builtin()), &[]).unwrap();
