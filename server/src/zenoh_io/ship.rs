@@ -100,10 +100,9 @@ impl ShipEndpoints {
         })
     }
 
-    /// Undeclares everything, the liveliness token first so watchers learn at once that
-    /// the ship is gone.
+    /// Undeclares everything, the liveliness token last: once a watcher sees the token
+    /// vanish, the ship no longer takes orders.
     pub async fn undeclare(self) -> zenoh::Result<()> {
-        self.presence.undeclare().await?;
         self.helm_orders.undeclare().await?;
         self.helm_acks.undeclare().await?;
         self.latest_state.undeclare().await?;
@@ -113,6 +112,7 @@ impl ShipEndpoints {
         if let Ok(events) = Arc::try_unwrap(self.events) {
             events.undeclare().await?;
         }
+        self.presence.undeclare().await?;
         Ok(())
     }
 }

@@ -1,0 +1,617 @@
+//! The Zenoh transport against a real Zenoh client session, on a free loopback port.
+//!
+//! A small fake tick loop stands in for the simulation: it answers helm requests (rudder
+//! within ±35° accepted, anything else 422) and pushes a frame to the transport's sink
+//! every 20 ms. The client is a separate session in client mode, as a trainee's station or
+//! an instructor script would be.
+
+use std::collections::{BTreeSet, HashMap};
+use std::net::TcpListener;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{sync_channel, Receiver, Sender};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use client_proto::{
+    ErrorBody, HelmAck, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState, ShipStatus,
+};
+use tokio::sync::watch;
+use wheelhouse::sim::messages::{ApiError, FrameSink, Request, TickFrame};
+use wheelhouse::zenoh_io::{self, zenoh_config, ZenohHandle, ZenohSettings};
+use zenoh::sample::SampleKind;
+use zenoh::Session;
+
+const TICK: Duration = Duration::from_millis(20);
+const PATIENCE: Duration = Duration::from_secs(10);
+
+fn free_port() -> u16 {
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    listener.local_addr().unwrap().port()
+}
+
+async fn within<T>(what: &str, future: impl std::future::Future<Output = T>) -> T {
+    tokio::time::timeout(PATIENCE, future)
+        .await
+        .unwrap_or_else(|_| panic!("timed out waiting for {what}"))
+}
+
+/// An order as the fake loop saw it.
+#[derive(Debug, Clone, PartialEq)]
+struct SeenOrder {
+    id: String,
+    order: HelmOrder,
+    source: OrderSource,
+    wanted_reply: bool,
+}
+
+enum Control {
+    Add(String),
+    Remove(String),
+}
+
+struct FakeLoop {
+    control: Sender<Control>,
+    orders: Arc<Mutex<Vec<SeenOrder>>>,
+    stop: Arc<AtomicBool>,
+    thread: Option<JoinHandle<()>>,
+}
+
+impl FakeLoop {
+    fn spawn(
+        sink: Box<dyn FrameSink>,
+        requests: Receiver<Request>,
+        latest: watch::Sender<Arc<TickFrame>>,
+        ships: &[&str],
+    ) -> Self {
+        let (control, control_rx) = std::sync::mpsc::channel();
+        for id in ships {
+            control.send(Control::Add(id.to_string())).unwrap();
+        }
+        let orders = Arc::new(Mutex::new(Vec::new()));
+        let stop = Arc::new(AtomicBool::new(false));
+        let (o, s) = (orders.clone(), stop.clone());
+        let thread = std::thread::spawn(move || run_loop(sink, requests, latest, control_rx, o, s));
+        FakeLoop {
+            control,
+            orders,
+            stop,
+            thread: Some(thread),
+        }
+    }
+
+    fn orders(&self) -> Vec<SeenOrder> {
+        self.orders.lock().unwrap().clone()
+    }
+
+    async fn wait_for_orders(&self, n: usize) -> Vec<SeenOrder> {
+        within("orders to reach the loop", async {
+            loop {
+                let orders = self.orders();
+                if orders.len() >= n {
+                    return orders;
+                }
+                tokio::time::sleep(TICK).await;
+            }
+        })
+        .await
+    }
+}
+
+impl Drop for FakeLoop {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+        if let Some(thread) = self.thread.take() {
+            thread.join().unwrap();
+        }
+    }
+}
+
+fn state(id: &str, tick: u64, seq: u64, rudder_order_deg: f64) -> ShipState {
+    ShipState {
+        id: id.into(),
+        model: "kvlcc2".into(),
+        tick,
+        seq,
+        sim_time_s: tick as f64 * 0.1,
+        wall_time_unix_ms: 0,
+        lat_deg: 35.0,
+        lon_deg: 139.7,
+        x_m: 0.0,
+        y_m: 0.0,
+        heading_deg: 0.0,
+        u_mps: 0.0,
+        v_mps: 0.0,
+        r_degps: 0.0,
+        speed_mps: 0.0,
+        sog_kn: 0.0,
+        cog_deg: 0.0,
+        drift_deg: 0.0,
+        rudder_deg: 0.0,
+        rudder_order_deg,
+        rps: 0.0,
+        rps_order: 0.0,
+        status: ShipStatus::Ok,
+    }
+}
+
+fn judge(
+    ships: &HashMap<String, (u64, f64)>,
+    id: &str,
+    order: &HelmOrder,
+    tick: u64,
+) -> Result<HelmAck, ApiError> {
+    if !ships.contains_key(id) {
+        return Err(ApiError::new(
+            404,
+            "unknown_ship",
+            format!("no ship {id}"),
+            None,
+        ));
+    }
+    match order.rudder_deg {
+        Some(r) if r.abs() > 35.0 => Err(ApiError::new(
+            422,
+            "out_of_range",
+            format!("rudder {r} beyond 35"),
+            Some("rudder_deg"),
+        )),
+        _ => Ok(HelmAck {
+            id: id.into(),
+            order: *order,
+            applied_tick: tick + 1,
+        }),
+    }
+}
+
+fn run_loop(
+    mut sink: Box<dyn FrameSink>,
+    requests: Receiver<Request>,
+    latest: watch::Sender<Arc<TickFrame>>,
+    control: Receiver<Control>,
+    orders: Arc<Mutex<Vec<SeenOrder>>>,
+    stop: Arc<AtomicBool>,
+) {
+    // id -> (next seq, rudder order); a Vec keeps the frame order stable.
+    let mut ships: HashMap<String, (u64, f64)> = HashMap::new();
+    let mut order_of_ships: Vec<String> = Vec::new();
+    let mut tick = 0;
+    loop {
+        let last = stop.load(Ordering::Relaxed);
+        let mut frame = TickFrame {
+            tick,
+            sim_time_s: tick as f64 * 0.1,
+            last,
+            ..TickFrame::default()
+        };
+        while let Ok(c) = control.try_recv() {
+            match c {
+                Control::Add(id) => {
+                    ships.insert(id.clone(), (0, 0.0));
+                    order_of_ships.push(id);
+                }
+                Control::Remove(id) => {
+                    ships.remove(&id);
+                    order_of_ships.retain(|s| *s != id);
+                    frame.removed.push(id);
+                }
+            }
+        }
+        while let Ok(request) = requests.try_recv() {
+            let Request::Helm {
+                id,
+                order,
+                source,
+                reply,
+            } = request
+            else {
+                panic!("the zenoh transport only sends helm requests");
+            };
+            let verdict = judge(&ships, &id, &order, tick);
+            orders.lock().unwrap().push(SeenOrder {
+                id: id.clone(),
+                order,
+                source,
+                wanted_reply: reply.is_some(),
+            });
+            if let (Ok(_), Some(ship)) = (&verdict, ships.get_mut(&id)) {
+                ship.1 = order.rudder_deg.unwrap_or(ship.1);
+            }
+            frame.helm.push(HelmRecord {
+                id: id.clone(),
+                source,
+                order,
+                accepted: verdict.is_ok(),
+                error: verdict.as_ref().err().map(|e| e.body.error.clone()),
+                received_tick: tick,
+                applied_tick: verdict.as_ref().ok().map(|a| a.applied_tick),
+                sim_time_s: frame.sim_time_s,
+                wall_time_unix_ms: 0,
+            });
+            match reply {
+                Some(reply) => {
+                    let _ = reply.send(verdict);
+                }
+                None => {
+                    if let Err(e) = verdict {
+                        frame.events.push(ShipEvent {
+                            id,
+                            kind: "order_rejected".into(),
+                            message: e.body.error.message.clone(),
+                            tick,
+                            error: Some(e.body.error),
+                        });
+                    }
+                }
+            }
+        }
+        for id in &order_of_ships {
+            let ship = ships.get_mut(id).unwrap();
+            frame.states.push(state(id, tick, ship.0, ship.1));
+            ship.0 += 1;
+        }
+        let frame = Arc::new(frame);
+        latest.send_replace(frame.clone());
+        sink.offer(frame);
+        if last {
+            return;
+        }
+        tick += 1;
+        std::thread::sleep(TICK);
+    }
+}
+
+struct Harness {
+    client: Session,
+    fake: FakeLoop,
+    handle: Option<ZenohHandle>,
+}
+
+impl Harness {
+    async fn start(ships: &[&str]) -> Self {
+        let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+        let settings = ZenohSettings {
+            listen: vec![endpoint.clone()],
+            ..ZenohSettings::default()
+        };
+        let (requests, requests_rx) = sync_channel(64);
+        let (latest, latest_rx) = watch::channel(Arc::new(TickFrame::default()));
+        let (sink, handle) = zenoh_io::start(&settings, requests, latest_rx)
+            .await
+            .unwrap();
+        assert_eq!(handle.listen_endpoints(), std::slice::from_ref(&endpoint));
+        let fake = FakeLoop::spawn(sink, requests_rx, latest, ships);
+        let client_settings = ZenohSettings {
+            mode: "client".into(),
+            listen: vec![],
+            connect: vec![endpoint],
+            ..ZenohSettings::default()
+        };
+        let client = zenoh::open(zenoh_config(&client_settings).unwrap())
+            .await
+            .unwrap();
+        let harness = Harness {
+            client,
+            fake,
+            handle: Some(handle),
+        };
+        for id in ships {
+            harness.wait_until_alive(id).await;
+        }
+        harness
+    }
+
+    /// Waits until the ship's liveliness token is visible: its declarations are in place.
+    async fn wait_until_alive(&self, id: &str) {
+        let key = format!("wheelhouse/ships/{id}");
+        within(&format!("the liveliness token of {id}"), async {
+            loop {
+                let replies = self.client.liveliness().get(&key).await.unwrap();
+                if replies.recv_async().await.is_ok() {
+                    return;
+                }
+                tokio::time::sleep(TICK).await;
+            }
+        })
+        .await
+    }
+
+    /// A publisher on the ship's helm key, once the server's helm subscriber matches it.
+    async fn helm_publisher(&self, key: &str) -> zenoh::pubsub::Publisher<'static> {
+        let publisher = self.client.declare_publisher(key.to_owned()).await.unwrap();
+        within("the helm subscriber to match", async {
+            while !publisher.matching_status().await.unwrap().matching() {
+                tokio::time::sleep(TICK).await;
+            }
+        })
+        .await;
+        publisher
+    }
+
+    async fn helm_get(&self, id: &str, payload: &str) -> Result<HelmAck, ErrorBody> {
+        let replies = self
+            .client
+            .get(format!("wheelhouse/ships/{id}/helm"))
+            .payload(payload)
+            .timeout(PATIENCE)
+            .await
+            .unwrap();
+        let reply = within("a helm reply", replies.recv_async())
+            .await
+            .expect("one reply");
+        match reply.result() {
+            Ok(sample) => {
+                assert_eq!(
+                    sample.key_expr().as_str(),
+                    format!("wheelhouse/ships/{id}/helm")
+                );
+                Ok(serde_json::from_slice(&sample.payload().to_bytes()).unwrap())
+            }
+            Err(e) => Err(serde_json::from_slice(&e.payload().to_bytes()).unwrap()),
+        }
+    }
+
+    async fn close(mut self) {
+        within(
+            "the transport to close",
+            self.handle.take().unwrap().close(),
+        )
+        .await
+        .unwrap();
+        self.client.close().await.unwrap();
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn states_are_published_every_tick_for_every_ship() {
+    let h = Harness::start(&["alpha", "bravo"]).await;
+    let subscriber = h
+        .client
+        .declare_subscriber("wheelhouse/ships/*/state")
+        .await
+        .unwrap();
+    let mut seqs: HashMap<String, Vec<u64>> = HashMap::new();
+    within("10 states of each ship", async {
+        while seqs.len() < 2 || seqs.values().any(|s| s.len() < 10) {
+            let sample = subscriber.recv_async().await.unwrap();
+            let state: ShipState = serde_json::from_slice(&sample.payload().to_bytes()).unwrap();
+            assert_eq!(
+                sample.key_expr().as_str(),
+                format!("wheelhouse/ships/{}/state", state.id)
+            );
+            assert_eq!(sample.encoding(), &zenoh::bytes::Encoding::APPLICATION_JSON);
+            seqs.entry(state.id).or_default().push(state.seq);
+        }
+    })
+    .await;
+    assert_eq!(
+        seqs.keys().cloned().collect::<BTreeSet<_>>(),
+        BTreeSet::from(["alpha".to_owned(), "bravo".to_owned()])
+    );
+    for (id, list) in &seqs {
+        // Nothing lost or reordered on loopback: each state follows the last.
+        assert!(list.windows(2).all(|w| w[1] == w[0] + 1), "{id}: {list:?}");
+    }
+    h.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_helm_put_reaches_the_loop_and_a_rejected_one_is_reported() {
+    let h = Harness::start(&["alpha"]).await;
+    let events = h
+        .client
+        .declare_subscriber("wheelhouse/ships/alpha/events")
+        .await
+        .unwrap();
+    let helm = h.helm_publisher("wheelhouse/ships/alpha/helm").await;
+    helm.put(r#"{"rudder_deg": 15}"#).await.unwrap();
+    let orders = h.fake.wait_for_orders(1).await;
+    assert_eq!(
+        orders,
+        [SeenOrder {
+            id: "alpha".into(),
+            order: HelmOrder {
+                rudder_deg: Some(15.0),
+                rps: None
+            },
+            source: OrderSource::Zenoh,
+            wanted_reply: false,
+        }]
+    );
+
+    // The state reflects the order: it went through the loop.
+    let subscriber = h
+        .client
+        .declare_subscriber("wheelhouse/ships/alpha/state")
+        .await
+        .unwrap();
+    let sample = within("a state", subscriber.recv_async()).await.unwrap();
+    let state: ShipState = serde_json::from_slice(&sample.payload().to_bytes()).unwrap();
+    assert_eq!(state.rudder_order_deg, 15.0);
+
+    // Not JSON: rejected by the transport, reported as an event, never sent to the loop.
+    helm.put("{rudder").await.unwrap();
+    let event = next_event(&events).await;
+    assert_eq!(event.id, "alpha");
+    assert_eq!(event.kind, "order_rejected");
+    assert_eq!(event.error.unwrap().code, "malformed_json");
+
+    // Well-formed but unknown field: same decoding rules as HTTP.
+    helm.put(r#"{"rudder": 5}"#).await.unwrap();
+    let error = next_event(&events).await.error.unwrap();
+    assert_eq!(error.code, "invalid_field");
+    assert_eq!(error.field.as_deref(), Some("rudder"));
+
+    // Out of range: decoded, sent to the loop, which reports the rejection in a frame.
+    helm.put(r#"{"rudder_deg": 40}"#).await.unwrap();
+    let error = next_event(&events).await.error.unwrap();
+    assert_eq!(error.code, "out_of_range");
+    assert_eq!(
+        h.fake.orders().len(),
+        2,
+        "only decodable orders reach the loop"
+    );
+    h.close().await;
+}
+
+async fn next_event(events: &Samples) -> ShipEvent {
+    let sample = within("a ship event", events.recv_async()).await.unwrap();
+    serde_json::from_slice(&sample.payload().to_bytes()).unwrap()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_helm_get_is_acknowledged_or_refused_with_the_http_error_body() {
+    let h = Harness::start(&["alpha", "bravo"]).await;
+    let ack = h
+        .helm_get("alpha", r#"{"rudder_deg": -20, "rps": 2}"#)
+        .await
+        .unwrap();
+    assert_eq!(ack.id, "alpha");
+    assert_eq!(ack.order.rudder_deg, Some(-20.0));
+    assert_eq!(ack.order.rps, Some(2.0));
+    assert!(ack.applied_tick > 0);
+    let seen = h.fake.orders();
+    assert_eq!(seen.len(), 1);
+    assert!(seen[0].wanted_reply);
+    assert_eq!(seen[0].source, OrderSource::Zenoh);
+
+    let refused = h
+        .helm_get("bravo", r#"{"rudder_deg": 36}"#)
+        .await
+        .unwrap_err();
+    assert_eq!(refused.error.code, "out_of_range");
+    assert_eq!(refused.error.field.as_deref(), Some("rudder_deg"));
+
+    let malformed = h.helm_get("bravo", "{rudder").await.unwrap_err();
+    assert_eq!(malformed.error.code, "malformed_json");
+    let empty = h.helm_get("bravo", "").await.unwrap_err();
+    assert_eq!(empty.error.code, "malformed_json");
+    assert_eq!(
+        h.fake.orders().len(),
+        2,
+        "undecodable orders never reach the loop"
+    );
+    h.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn orders_on_a_wildcard_key_are_refused() {
+    let h = Harness::start(&["alpha", "bravo"]).await;
+    let replies = h
+        .client
+        .get("wheelhouse/ships/*/helm")
+        .payload(r#"{"rudder_deg": 35}"#)
+        .timeout(PATIENCE)
+        .await
+        .unwrap();
+    let mut refusals = 0;
+    while let Ok(reply) = within("helm replies", replies.recv_async()).await {
+        let error: ErrorBody =
+            serde_json::from_slice(&reply.result().unwrap_err().payload().to_bytes()).unwrap();
+        assert_eq!(error.error.code, "wildcard_order");
+        refusals += 1;
+    }
+    assert_eq!(refusals, 2, "each ship refuses for itself");
+    assert!(h.fake.orders().is_empty(), "no ship was steered");
+    h.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_late_joiner_gets_every_latest_state_from_the_queryables() {
+    let h = Harness::start(&["alpha", "bravo", "charlie"]).await;
+    let replies = h
+        .client
+        .get("wheelhouse/ships/*/state")
+        .timeout(PATIENCE)
+        .await
+        .unwrap();
+    let mut ids = BTreeSet::new();
+    while let Ok(reply) = within("state replies", replies.recv_async()).await {
+        let sample = reply.result().expect("a state");
+        let state: ShipState = serde_json::from_slice(&sample.payload().to_bytes()).unwrap();
+        assert_eq!(
+            sample.key_expr().as_str(),
+            format!("wheelhouse/ships/{}/state", state.id)
+        );
+        ids.insert(state.id);
+    }
+    assert_eq!(
+        ids,
+        BTreeSet::from(["alpha".into(), "bravo".into(), "charlie".into()])
+    );
+    h.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn liveliness_tokens_follow_the_ships() {
+    let h = Harness::start(&["alpha", "bravo"]).await;
+    let presence = h
+        .client
+        .liveliness()
+        .declare_subscriber("wheelhouse/ships/*")
+        .history(true)
+        .await
+        .unwrap();
+    let mut alive = BTreeSet::new();
+    while alive.len() < 2 {
+        let (kind, id) = next_change(&presence).await;
+        assert_eq!(kind, SampleKind::Put);
+        alive.insert(id);
+    }
+    h.fake.control.send(Control::Add("charlie".into())).unwrap();
+    assert_eq!(
+        next_change(&presence).await,
+        (SampleKind::Put, "charlie".to_owned())
+    );
+    h.fake
+        .control
+        .send(Control::Remove("bravo".into()))
+        .unwrap();
+    assert_eq!(
+        next_change(&presence).await,
+        (SampleKind::Delete, "bravo".to_owned())
+    );
+
+    // A removed ship takes its helm with it: a get finds nobody to answer.
+    let replies = h
+        .client
+        .get("wheelhouse/ships/bravo/helm")
+        .payload(r#"{"rudder_deg": 1}"#)
+        .timeout(Duration::from_millis(500))
+        .await
+        .unwrap();
+    assert!(within("no reply", replies.recv_async()).await.is_err());
+
+    // Closing the transport withdraws every token.
+    let handle = h.handle.as_ref().unwrap();
+    assert!(!handle.zid().is_empty());
+    let Harness {
+        client,
+        fake,
+        mut handle,
+    } = h;
+    within("the transport to close", handle.take().unwrap().close())
+        .await
+        .unwrap();
+    let mut gone = BTreeSet::new();
+    while gone.len() < 2 {
+        let (kind, id) = next_change(&presence).await;
+        assert_eq!(kind, SampleKind::Delete);
+        gone.insert(id);
+    }
+    assert_eq!(gone, BTreeSet::from(["alpha".into(), "charlie".into()]));
+    drop(fake);
+    client.close().await.unwrap();
+}
+
+type Samples =
+    zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>;
+
+/// The next liveliness change: its kind and the ship id.
+async fn next_change(presence: &Samples) -> (SampleKind, String) {
+    let sample = within("a liveliness change", presence.recv_async())
+        .await
+        .unwrap();
+    let id = sample.key_expr().as_str().rsplit('/').next().unwrap();
+    (sample.kind(), id.to_owned())
+}
