@@ -54,7 +54,7 @@ struct FakeLoop {
     control: Sender<Control>,
     orders: Arc<Mutex<Vec<SeenOrder>>>,
     stop: Arc<AtomicBool>,
-    thread: Option<JoinHandle<()>>,
+    thread: Option<JoinHandle<u64>>,
 }
 
 impl FakeLoop {
@@ -80,6 +80,12 @@ impl FakeLoop {
         }
     }
 
+    /// Runs the last tick (a frame marked `last`) and stops; returns that tick.
+    fn stop(&mut self) -> u64 {
+        self.stop.store(true, Ordering::Relaxed);
+        self.thread.take().unwrap().join().unwrap()
+    }
+
     fn orders(&self) -> Vec<SeenOrder> {
         self.orders.lock().unwrap().clone()
     }
@@ -100,9 +106,8 @@ impl FakeLoop {
 
 impl Drop for FakeLoop {
     fn drop(&mut self) {
-        self.stop.store(true, Ordering::Relaxed);
-        if let Some(thread) = self.thread.take() {
-            thread.join().unwrap();
+        if self.thread.is_some() {
+            self.stop();
         }
     }
 }
@@ -171,7 +176,7 @@ fn run_loop(
     control: Receiver<Control>,
     orders: Arc<Mutex<Vec<SeenOrder>>>,
     stop: Arc<AtomicBool>,
-) {
+) -> u64 {
     // id -> (next seq, rudder order); a Vec keeps the frame order stable.
     let mut ships: HashMap<String, (u64, f64)> = HashMap::new();
     let mut order_of_ships: Vec<String> = Vec::new();
@@ -254,7 +259,7 @@ fn run_loop(
         latest.send_replace(frame.clone());
         sink.offer(frame);
         if last {
-            return;
+            return tick;
         }
         tick += 1;
         std::thread::sleep(TICK);
@@ -614,4 +619,39 @@ async fn next_change(presence: &Samples) -> (SampleKind, String) {
         .unwrap();
     let id = sample.key_expr().as_str().rsplit('/').next().unwrap();
     (sample.kind(), id.to_owned())
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_last_tick_is_published_before_the_transport_closes() {
+    let h = Harness::start(&["alpha"]).await;
+    let subscriber = h
+        .client
+        .declare_subscriber("wheelhouse/ships/alpha/state")
+        .await
+        .unwrap();
+    within("a first state", subscriber.recv_async())
+        .await
+        .unwrap();
+    let Harness {
+        client,
+        mut fake,
+        mut handle,
+    } = h;
+    let last_tick = fake.stop();
+    // Close at once: the last frame may still be queued for the publishing task.
+    within("the transport to close", handle.take().unwrap().close())
+        .await
+        .unwrap();
+    within("the last tick's state", async {
+        loop {
+            let sample = subscriber.recv_async().await.unwrap();
+            let state: ShipState = serde_json::from_slice(&sample.payload().to_bytes()).unwrap();
+            if state.tick == last_tick {
+                return;
+            }
+            assert!(state.tick < last_tick);
+        }
+    })
+    .await;
+    client.close().await.unwrap();
 }

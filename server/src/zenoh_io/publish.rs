@@ -34,7 +34,7 @@ impl Publishing {
     }
 
     /// Publishes frames until `shutdown` fires or the sink is dropped, then undeclares
-    /// every ship.
+    /// every ship. Frames already queued at shutdown (the loop's last tick) still go out.
     pub async fn run(
         mut self,
         mut frames: mpsc::Receiver<Arc<TickFrame>>,
@@ -42,12 +42,16 @@ impl Publishing {
     ) {
         loop {
             tokio::select! {
-                biased;
-                _ = &mut shutdown => break,
                 frame = frames.recv() => match frame {
                     Some(frame) => self.publish(&frame).await,
                     None => break,
                 },
+                _ = &mut shutdown => {
+                    while let Ok(frame) = frames.try_recv() {
+                        self.publish(&frame).await;
+                    }
+                    break;
+                }
             }
         }
         for (id, ship) in self.ships.drain() {
