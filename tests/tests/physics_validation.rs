@@ -510,6 +510,7 @@ fn a_uniform_current_carries_a_drifting_ship_at_its_own_velocity() {
     let env = Environment {
         current_north_mps: 0.3,
         current_east_mps: -0.4,
+        ..Environment::CALM
     };
     let mut s = ShipState::default();
     let c = Controls::default();

@@ -9,6 +9,7 @@
 
 use std::sync::Arc;
 
+use super::environment::EnvironmentField;
 use super::integrator::rk4_step;
 use super::model::ShipModel;
 use super::state::{Controls, Environment, ShipState};
@@ -61,10 +62,59 @@ pub struct StepStats {
 /// Below this many ships a second thread costs more than it saves.
 const SHIPS_PER_THREAD_MIN: usize = 512;
 
-/// Advances every ship of `fleet` by `steps` RK4 steps of `dt` seconds.
+/// Advances every ship of `fleet` by `steps` RK4 steps of `dt` seconds in one uniform
+/// environment.
 pub fn step_fleet(
     fleet: &mut Fleet,
     env: &Environment,
+    dt: f64,
+    steps: u32,
+    threads: usize,
+) -> StepStats {
+    let field = Sampler::Uniform(*env);
+    step_with(fleet, &field, dt, steps, threads)
+}
+
+/// Advances every ship of `fleet` by `steps` RK4 steps of `dt` seconds from session time
+/// `t0_s`, each ship sampling `field` at its position at the start of each step.
+pub fn step_fleet_in(
+    fleet: &mut Fleet,
+    field: &EnvironmentField,
+    t0_s: f64,
+    dt: f64,
+    steps: u32,
+    threads: usize,
+) -> StepStats {
+    // The wind of each step is the same for every ship: computed once, not per ship.
+    let winds: Vec<(f64, f64)> = (0..steps)
+        .map(|k| field.wind_at(t0_s + k as f64 * dt))
+        .collect();
+    let sampler = Sampler::Field { field, winds };
+    step_with(fleet, &sampler, dt, steps, threads)
+}
+
+/// Where a step's environment comes from.
+enum Sampler<'a> {
+    Uniform(Environment),
+    Field {
+        field: &'a EnvironmentField,
+        winds: Vec<(f64, f64)>,
+    },
+}
+
+impl Sampler<'_> {
+    #[inline]
+    fn at(&self, step: usize, s: &ShipState) -> Environment {
+        match self {
+            Sampler::Uniform(env) => *env,
+            Sampler::Field { field, winds } => field.at(winds[step], s.x_m, s.y_m),
+        }
+    }
+}
+
+fn step_with(
+    fleet: &mut Fleet,
+    env: &Sampler<'_>,
     dt: f64,
     steps: u32,
     threads: usize,
@@ -124,7 +174,7 @@ fn step_chunk(
     states: &mut [ShipState],
     controls: &[Controls],
     frozen: &mut [bool],
-    env: &Environment,
+    env: &Sampler<'_>,
     dt: f64,
     steps: u32,
     offset: usize,
@@ -135,8 +185,8 @@ fn step_chunk(
             continue;
         }
         let mut s = states[i];
-        for _ in 0..steps {
-            match rk4_step(&models[i], &s, &controls[i], env, dt) {
+        for k in 0..steps as usize {
+            match rk4_step(&models[i], &s, &controls[i], &env.at(k, &s), dt) {
                 Ok(next) => s = next,
                 Err(_) => {
                     frozen[i] = true;

@@ -17,8 +17,11 @@
 //! step length) passed explicitly so that the step is testable and benchmarkable alone.
 
 pub mod actuators;
+pub mod current;
+pub mod environment;
 pub mod equilibrium;
 pub mod fleet;
+pub mod gust;
 pub mod integrator;
 pub mod kinematics;
 pub mod model;
@@ -26,8 +29,10 @@ pub mod paper;
 pub mod spec;
 pub mod standard;
 pub mod state;
+pub mod wind;
 
-pub use fleet::{step_fleet, Fleet, StepStats};
+pub use environment::{EnvironmentField, EnvironmentSpec};
+pub use fleet::{step_fleet, step_fleet_in, Fleet, StepStats};
 pub use integrator::{rk4_step, StepError};
 pub use model::ShipModel;
 pub use spec::{Family, ShipSpec, SpecError};

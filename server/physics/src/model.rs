@@ -7,6 +7,7 @@ use super::paper::{Forces, PaperModel};
 use super::spec::{Family, ShipSpec, SpecError};
 use super::standard::StandardModel;
 use super::state::Environment;
+use super::wind::WindModel;
 
 #[derive(Debug, Clone, PartialEq)]
 enum Hydro {
@@ -20,6 +21,7 @@ pub struct ShipModel {
     pub spec: ShipSpec,
     pub actuators: Actuators,
     hydro: Hydro,
+    wind: Option<WindModel>,
 }
 
 /// Index of each component in the integrated vector `[x, y, ψ, u, v, r]`.
@@ -36,10 +38,15 @@ impl ShipModel {
                 Hydro::Standard(StandardModel::new(&spec.particulars, c, &spec.low_speed))
             }
         };
+        let wind = spec
+            .windage
+            .as_ref()
+            .map(|w| WindModel::new(w, spec.particulars.beam_m));
         Ok(ShipModel {
             actuators: Actuators::from_limits(&spec.limits),
             spec,
             hydro,
+            wind,
         })
     }
 
@@ -65,6 +72,33 @@ impl ShipModel {
             Hydro::Paper(_) => "centre of gravity",
             Hydro::Standard(_) => "midship",
         }
+    }
+
+    /// The wind's force on the ship (`None` without windage or wind): the apparent wind is
+    /// the true wind less the ship's velocity over the ground, in body axes.
+    #[inline]
+    pub fn wind_forces(
+        &self,
+        u: f64,
+        v: f64,
+        sin_psi: f64,
+        cos_psi: f64,
+        env: &Environment,
+    ) -> Option<Forces> {
+        let wind = self.wind.as_ref()?;
+        if env.wind_north_mps == 0.0 && env.wind_east_mps == 0.0 {
+            return None;
+        }
+        let air_n = env.wind_north_mps - env.current_north_mps;
+        let air_e = env.wind_east_mps - env.current_east_mps;
+        let w_x = air_n * cos_psi + air_e * sin_psi - u;
+        let w_y = -air_n * sin_psi + air_e * cos_psi - v;
+        let f = wind.forces(w_x, w_y);
+        Some(Forces {
+            x: f.x,
+            y: f.y,
+            n: f.n,
+        })
     }
 
     /// Hydrodynamic forces (X, Y, N) for through-water velocities and actuator positions.
@@ -99,9 +133,10 @@ impl ShipModel {
     ) -> [f64; STATE_LEN] {
         let [_, _, _, u, v, r] = *s;
         let motion = Motion::new(u, v, r);
+        let external = self.wind_forces(u, v, sin_psi, cos_psi, env);
         let acc = match &self.hydro {
-            Hydro::Paper(m) => m.accelerations(&motion, helm, n),
-            Hydro::Standard(m) => m.accelerations(&motion, helm, n),
+            Hydro::Paper(m) => m.accelerations(&motion, helm, n, external.as_ref()),
+            Hydro::Standard(m) => m.accelerations(&motion, helm, n, external.as_ref()),
         };
         [
             u * cos_psi - v * sin_psi + env.current_north_mps,

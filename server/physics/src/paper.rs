@@ -109,8 +109,20 @@ impl PaperModel {
 
     /// Accelerations (u̇, v̇, ṙ) from eq. 1 for through-water motion and actuators.
     #[inline]
-    pub fn accelerations(&self, m: &Motion, helm: &Helm, n: f64) -> [f64; 3] {
-        let f = self.forces_at(m, helm, n);
+    pub fn accelerations(
+        &self,
+        m: &Motion,
+        helm: &Helm,
+        n: f64,
+        external: Option<&Forces>,
+    ) -> [f64; 3] {
+        let mut f = self.forces_at(m, helm, n);
+        // Added only when present, so that calm water is bit for bit the calm result.
+        if let Some(e) = external {
+            f.x += e.x;
+            f.y += e.y;
+            f.n += e.n;
+        }
         let (u, v, r) = (m.u, m.v, m.r);
         [
             (f.x + self.sway_mass * v * r) * self.inv_surge_mass,

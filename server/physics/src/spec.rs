@@ -25,6 +25,9 @@ pub struct ShipSpec {
     pub hydro: Family,
     #[serde(default)]
     pub low_speed: LowSpeed,
+    /// Above-water geometry for wind forces; without it the ship feels no wind.
+    #[serde(default)]
+    pub windage: Option<crate::wind::Windage>,
 }
 
 fn one() -> f64 {
@@ -329,6 +332,34 @@ impl ShipSpec {
         ] {
             if !(value.is_finite() && (0.0..=1.0).contains(&value)) {
                 return err(key, "must be between 0 and 1");
+            }
+        }
+        if let Some(w) = &self.windage {
+            for (key, value) in [
+                ("windage.length_overall_m", w.length_overall_m),
+                ("windage.frontal_area_m2", w.frontal_area_m2),
+                ("windage.lateral_area_m2", w.lateral_area_m2),
+                ("windage.bridge_height_m", w.bridge_height_m),
+                (
+                    "windage.lateral_centroid_height_m",
+                    w.lateral_centroid_height_m,
+                ),
+            ] {
+                if !(value > 0.0) {
+                    return err(key, &format!("must be a positive number, got {value}"));
+                }
+            }
+            if !(w.superstructure_area_m2 >= 0.0 && w.superstructure_area_m2 <= w.lateral_area_m2) {
+                return err(
+                    "windage.superstructure_area_m2",
+                    "must be between 0 and the lateral area",
+                );
+            }
+            if w.lateral_centroid_x_m.abs() > 0.5 * w.length_overall_m {
+                return err(
+                    "windage.lateral_centroid_x_m",
+                    "must lie within the ship's length",
+                );
             }
         }
         match &self.hydro {

@@ -85,8 +85,20 @@ impl StandardModel {
 
     /// (u̇, v̇_m, ṙ) from the equations of motion about midship.
     #[inline]
-    pub fn accelerations(&self, motion: &Motion, helm: &Helm, n: f64) -> [f64; 3] {
-        let f = self.forces_at(motion, helm, n);
+    pub fn accelerations(
+        &self,
+        motion: &Motion,
+        helm: &Helm,
+        n: f64,
+        external: Option<&Forces>,
+    ) -> [f64; 3] {
+        let mut f = self.forces_at(motion, helm, n);
+        // Added only when present, so that calm water is bit for bit the calm result.
+        if let Some(e) = external {
+            f.x += e.x;
+            f.y += e.y;
+            f.n += e.n;
+        }
         let (u, v, r) = (motion.u, motion.v, motion.r);
         let m = self.mass;
         let u_dot = (f.x + self.sway_mass * v * r + self.x_g * m * r * r) / self.surge_mass;

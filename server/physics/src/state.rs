@@ -52,21 +52,28 @@ pub struct Controls {
     pub rps_order: f64,
 }
 
-/// The surroundings every ship of a step shares.
+/// The surroundings of one ship over one step (sampled from an
+/// [`crate::environment::EnvironmentField`]).
 ///
-/// The current is uniform and constant over a step, so the relative-velocity formulation
+/// The current is taken constant over a step, so the relative-velocity formulation
 /// reduces to integrating the through-water velocities with the unchanged MMG equations
-/// and adding the current to the position rate (mmg-notes §5.2).
+/// and adding the current to the position rate (mmg-notes §5.2). The wind acts through
+/// the apparent wind, the true wind less the ship's velocity over the ground.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Environment {
     /// Current velocity, the direction it sets toward, north component.
     pub current_north_mps: f64,
     pub current_east_mps: f64,
+    /// True wind velocity, the direction it blows toward, north component.
+    pub wind_north_mps: f64,
+    pub wind_east_mps: f64,
 }
 
 impl Environment {
     pub const CALM: Environment = Environment {
         current_north_mps: 0.0,
         current_east_mps: 0.0,
+        wind_north_mps: 0.0,
+        wind_east_mps: 0.0,
     };
 }

@@ -127,6 +127,7 @@ impl SessionSettings {
         Environment {
             current_north_mps: self.current_north_mps,
             current_east_mps: self.current_east_mps,
+            ..Environment::CALM
         }
     }
 

@@ -121,6 +121,7 @@ mod tests {
         let env = Environment {
             current_north_mps: 0.0,
             current_east_mps: 1.0,
+            ..Environment::CALM
         };
         let plane = LocalTangentPlane::new(35.4, 139.8);
         let m = ship_state(stamp(), &s, &orders, &env, &plane);
