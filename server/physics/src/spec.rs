@@ -26,7 +26,7 @@ pub struct ShipSpec {
     #[serde(default)]
     pub low_speed: LowSpeed,
     /// Above-water geometry for wind forces; without it the ship feels no wind.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub windage: Option<crate::wind::Windage>,
 }
 
