@@ -4,7 +4,8 @@
 //!   from the `wheelhouse-physics` crate.
 //! - [`ships`]: ship definitions loaded from `config/ships/*.toml` and the built-in presets.
 //! - [`manoeuvre`]: the standard IMO manoeuvres (turning, zigzag, stopping, speed) and
-//!   their metrics, run offline on the physics.
+//!   their metrics, run offline on the physics; [`report`]: the paper's validation
+//!   programme as a report with figures.
 //! - [`sim`]: the tick loop that owns the session's ships, and its typed messages.
 //! - [`http`], [`zenoh_io`]: the transports; [`recorder`]: the MCAP recorder.
 //! - [`config`], [`server`]: the server's configuration and its assembly.
@@ -18,6 +19,7 @@ pub mod manoeuvre;
 /// any transport.
 pub use wheelhouse_physics as physics;
 pub mod recorder;
+pub mod report;
 pub mod server;
 pub mod ships;
 pub mod sim;

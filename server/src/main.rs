@@ -24,6 +24,8 @@ enum Command {
     /// Run a standard manoeuvre offline and print its IMO metrics.
     #[command(subcommand)]
     Manoeuvre(cli::manoeuvre::ManoeuvreCommand),
+    /// Run the paper's validation programme for a ship and write a report with figures.
+    Report(cli::report::ReportArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -33,6 +35,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Serve(args)) => cli::serve::run(args),
         Some(Command::Ships(args)) => cli::ships::run(args),
         Some(Command::Manoeuvre(cmd)) => cli::manoeuvre::run(cmd),
+        Some(Command::Report(args)) => cli::report::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
