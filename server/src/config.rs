@@ -65,7 +65,7 @@ impl Default for HttpSettings {
 
 /// One entry of `[[ships]]`: the body of `POST /api/v1/ships`, or its model's approach
 /// condition.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InitialShip {
     pub id: Option<String>,

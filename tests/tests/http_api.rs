@@ -735,6 +735,7 @@ async fn the_openapi_document_covers_every_route() {
         let body = match path.as_str() {
             "/api/v1/ships" => Some(r#"{"model":"kvlcc2"}"#),
             p if p.ends_with("/helm") => Some(r#"{"rudder_deg": 1}"#),
+            "/api/v1/environment" if method == "PUT" => Some("{}"),
             _ => None,
         };
         let (status, _, v) = api.send(method.parse().unwrap(), &path, body, None).await;

@@ -12,7 +12,7 @@ use crate::manoeuvre::run::Run;
 use crate::manoeuvre::trace::to_csv;
 use crate::manoeuvre::zigzag::Side;
 use crate::manoeuvre::{speed, stopping, svg, turning, zigzag, Conditions};
-use crate::physics::{Controls, DEFAULT_DT_S};
+use crate::physics::{Controls, EnvironmentSpec, DEFAULT_DT_S};
 use crate::recorder::{RecorderSettings, Recording, SessionInfo};
 use crate::sim::messages::TickFrame;
 use crate::sim::session::unix_ms_now;
@@ -90,6 +90,18 @@ pub struct Common {
     /// Directory of extra ship files (default: ./config/ships when it exists).
     #[arg(long, value_name = "DIR")]
     ships_dir: Option<PathBuf>,
+    /// True wind speed, m/s (forces on the ship's windage).
+    #[arg(long, value_name = "MPS", default_value_t = 0.0)]
+    wind_speed: f64,
+    /// Degrees true the wind comes from.
+    #[arg(long, value_name = "DEG", default_value_t = 0.0)]
+    wind_from: f64,
+    /// Current speed, m/s.
+    #[arg(long, value_name = "MPS", default_value_t = 0.0)]
+    current_speed: f64,
+    /// Degrees true the current sets toward.
+    #[arg(long, value_name = "DEG", default_value_t = 0.0)]
+    current_toward: f64,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -260,7 +272,13 @@ fn setup(
     let cond = Conditions {
         rps: common.rps,
         dt_s: common.dt,
-        ..Conditions::default()
+        env: EnvironmentSpec {
+            wind_speed_mps: common.wind_speed,
+            wind_from_deg: common.wind_from,
+            current_speed_mps: common.current_speed,
+            current_toward_deg: common.current_toward,
+            ..EnvironmentSpec::default()
+        },
     };
     Ok((model, cond))
 }
@@ -373,9 +391,14 @@ fn write_mcap(path: &Path, run: &Run) -> anyhow::Result<()> {
             wall_time_unix_ms,
             status: ShipStatus::Ok,
         };
+        let env = run.field.at(
+            run.field.wind_at(sample.t),
+            sample.state.x_m,
+            sample.state.y_m,
+        );
         frame
             .states
-            .push(ship_state(stamp, &sample.state, &orders, &run.env, &plane));
+            .push(ship_state(stamp, &sample.state, &orders, &env, &plane));
         frame.last = i + 1 == run.samples.len();
         recording.write_frame(&frame)?;
     }

@@ -6,6 +6,7 @@
 //! decoded as JSON whatever their `Content-Type`, so `curl -d '{...}'` works, and every
 //! error, the framework's own included, is the shared JSON error body.
 
+mod environment;
 mod error;
 mod info;
 mod ships;
@@ -14,7 +15,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use axum::extract::DefaultBodyLimit;
-use axum::routing::{delete, get, post, MethodRouter};
+use axum::routing::{delete, get, post, put, MethodRouter};
 use axum::Router;
 use client_proto::ModelInfo;
 use tokio::sync::watch;
@@ -79,6 +80,8 @@ pub fn routes() -> Vec<(&'static str, &'static str, MethodRouter<ApiState>)> {
         ("GET", "/api/v1/ships/{id}", get(ships::get_one)),
         ("DELETE", "/api/v1/ships/{id}", delete(ships::remove)),
         ("POST", "/api/v1/ships/{id}/helm", post(ships::helm)),
+        ("GET", "/api/v1/environment", get(environment::get)),
+        ("PUT", "/api/v1/environment", put(environment::put)),
         ("GET", "/api/v1/openapi.json", get(info::openapi)),
     ]
 }

@@ -95,7 +95,7 @@ fn find<'a>(frame: &'a TickFrame, id: &str) -> Option<&'a ShipState> {
 }
 
 /// Sends a request to the tick loop and waits for its answer.
-async fn ask<T>(
+pub(super) async fn ask<T>(
     api: &ApiState,
     request: impl FnOnce(oneshot::Sender<Result<T, ApiError>>) -> Request,
 ) -> Result<T, ApiError> {

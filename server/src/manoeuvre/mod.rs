@@ -16,14 +16,18 @@ pub mod trace;
 pub mod turning;
 pub mod zigzag;
 
-use crate::physics::{Environment, DEFAULT_DT_S};
+use crate::physics::{EnvironmentSpec, DEFAULT_DT_S};
 
 /// What every manoeuvre shares: the approach revolutions, the surroundings, the step.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///
+/// In wind or current the approach is still the calm-water steady speed through the
+/// water on the original heading, and the metrics are taken on the track over the
+/// ground, which the current carries (so a turning circle drifts with it).
+#[derive(Debug, Clone, PartialEq)]
 pub struct Conditions {
     /// Approach revolutions; `None` takes the ship's own approach condition.
     pub rps: Option<f64>,
-    pub env: Environment,
+    pub env: EnvironmentSpec,
     pub dt_s: f64,
 }
 
@@ -31,7 +35,7 @@ impl Default for Conditions {
     fn default() -> Self {
         Conditions {
             rps: None,
-            env: Environment::CALM,
+            env: EnvironmentSpec::default(),
             dt_s: DEFAULT_DT_S,
         }
     }

@@ -10,11 +10,11 @@ use std::sync::Arc;
 use super::trace::Sample;
 use super::{input_error, Conditions, ManoeuvreError};
 use crate::physics::equilibrium::steady_surge_speed;
-use crate::physics::{rk4_step, Controls, Environment, ShipModel, ShipState};
+use crate::physics::{rk4_step, Controls, Environment, EnvironmentField, ShipModel, ShipState};
 
 pub struct Run {
     pub model: Arc<ShipModel>,
-    pub env: Environment,
+    pub field: EnvironmentField,
     pub dt: f64,
     pub t: f64,
     pub state: ShipState,
@@ -46,6 +46,12 @@ impl Run {
         if !(cond.dt_s.is_finite() && cond.dt_s > 0.0 && cond.dt_s <= 1.0) {
             return Err(input_error("dt", "the step must be in (0, 1] s"));
         }
+        if let Err((field, reason)) = cond.env.validate() {
+            return Err(ManoeuvreError::Input {
+                field: "environment",
+                reason: format!("{field}: {reason}"),
+            });
+        }
         let u0 = steady_surge_speed(&model, rps);
         let state = ShipState {
             u_mps: u0,
@@ -58,7 +64,7 @@ impl Run {
         };
         let mut run = Run {
             model,
-            env: cond.env,
+            field: EnvironmentField::new(cond.env.clone()),
             dt: cond.dt_s,
             t: 0.0,
             state,
@@ -91,8 +97,14 @@ impl Run {
         Ok(())
     }
 
+    /// The surroundings of the ship now (sampled at each step's start).
+    pub fn env(&self) -> Environment {
+        let wind = self.field.wind_at(self.t);
+        self.field.at(wind, self.state.x_m, self.state.y_m)
+    }
+
     fn integrate(&self, dt: f64) -> Result<ShipState, ManoeuvreError> {
-        rk4_step(&self.model, &self.state, &self.controls, &self.env, dt)
+        rk4_step(&self.model, &self.state, &self.controls, &self.env(), dt)
             .map_err(|_| ManoeuvreError::NonFinite(self.t))
     }
 

@@ -11,6 +11,7 @@ use client_proto::{
     CreateShip, ErrorBody, HelmAck, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState,
 };
 use tokio::sync::oneshot;
+use wheelhouse_physics::EnvironmentSpec;
 
 /// A rejection: the HTTP status and the JSON body every transport returns.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,6 +50,13 @@ pub enum Request {
         source: OrderSource,
         reply: Option<Reply<HelmAck>>,
     },
+    /// The instructor's new wind, gusts and current, applied at the next tick; the reply
+    /// is that tick.
+    SetEnvironment {
+        spec: EnvironmentSpec,
+        source: OrderSource,
+        reply: Option<Reply<u64>>,
+    },
 }
 
 /// Everything one tick produced, handed to every sink.
@@ -62,6 +70,10 @@ pub struct TickFrame {
     /// Every order received since the previous frame, accepted or not.
     pub helm: Vec<HelmRecord>,
     pub events: Vec<ShipEvent>,
+    /// The environment in force during this tick.
+    pub environment: Arc<EnvironmentSpec>,
+    /// Whether this tick is the first with `environment` (frame 0, and every change).
+    pub environment_changed: bool,
     /// Ships removed since the previous frame.
     pub removed: Vec<String>,
     /// Set on the last frame of a run: sinks finish their work and close.

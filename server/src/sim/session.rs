@@ -21,7 +21,8 @@ use super::settings::{SessionSettings, SettingError};
 use super::snapshot::{ship_state, Orders, Stamp};
 use super::validate::{check_create, check_helm, check_ship_id};
 use crate::physics::{
-    self, equilibrium::steady_surge_speed, step_fleet, Controls, Environment, Fleet, ShipModel,
+    self, equilibrium::steady_surge_speed, step_fleet_in, Controls, EnvironmentField,
+    EnvironmentSpec, Fleet, ShipModel,
 };
 use crate::ships::ShipRegistry;
 
@@ -63,6 +64,7 @@ enum Action {
         id: String,
         order: HelmOrder,
     },
+    SetEnvironment(EnvironmentSpec),
 }
 
 /// The one authoritative state of every ship of the session.
@@ -70,7 +72,10 @@ pub struct Session {
     process_id: String,
     schedule: TickSchedule,
     plane: LocalTangentPlane,
-    env: Environment,
+    env: EnvironmentField,
+    /// `env`'s spec as frames carry it.
+    env_spec: Arc<EnvironmentSpec>,
+    env_changed: bool,
     max_ships: usize,
     threads: usize,
     registry: Arc<ShipRegistry>,
@@ -105,6 +110,8 @@ impl Session {
             schedule,
             plane: settings.plane(),
             env: settings.environment(),
+            env_spec: Arc::new(settings.environment.clone()),
+            env_changed: true,
             max_ships: settings.max_ships,
             threads: settings.threads(),
             registry,
@@ -167,7 +174,29 @@ impl Session {
                     let _ = reply.send(result);
                 }
             }
+            Request::SetEnvironment {
+                spec,
+                source,
+                reply,
+            } => {
+                let result = self.set_environment(spec);
+                if let Err(e) = &result {
+                    tracing::warn!(?source, error = %e.body.error.message, "environment rejected");
+                }
+                if let Some(reply) = reply {
+                    let _ = reply.send(result);
+                }
+            }
         }
+    }
+
+    /// Accepts new surroundings for the next tick; the same checks as a config file's.
+    pub fn set_environment(&mut self, spec: EnvironmentSpec) -> Result<u64, ApiError> {
+        if let Err((field, reason)) = spec.validate() {
+            return Err(ApiError::new(422, "out_of_range", reason, Some(&field)));
+        }
+        self.pending.push(Action::SetEnvironment(spec));
+        Ok(self.next_tick())
     }
 
     /// Accepts a new ship for the next tick and returns the state it will show there.
@@ -241,19 +270,23 @@ impl Session {
             rps,
         };
         let tick = self.next_tick();
+        let sim_time_s = self.schedule.sim_time_s(tick);
+        let env = self
+            .env
+            .at(self.env.wind_at(sim_time_s), state.x_m, state.y_m);
         let first = ship_state(
             Stamp {
                 id: &id,
                 model: model.id(),
                 tick,
                 seq: 0,
-                sim_time_s: self.schedule.sim_time_s(tick),
+                sim_time_s,
                 wall_time_unix_ms: unix_ms_now(),
                 status: ShipStatus::Ok,
             },
             &state,
             &orders,
-            &self.env,
+            &env,
             &self.plane,
         );
         self.roster.insert(id.clone(), model.clone());
@@ -379,12 +412,20 @@ impl Session {
             helm: std::mem::take(&mut self.helm),
             events: std::mem::take(&mut self.events),
             removed: std::mem::take(&mut self.removed),
+            environment: self.env_spec.clone(),
+            environment_changed: std::mem::take(&mut self.env_changed),
             last,
         }
     }
 
     fn apply(&mut self, action: Action, tick: u64) {
         match action {
+            Action::SetEnvironment(spec) => {
+                tracing::info!(tick, ?spec, "environment changed");
+                self.env_spec = Arc::new(spec.clone());
+                self.env = EnvironmentField::new(spec);
+                self.env_changed = true;
+            }
             Action::Create {
                 id,
                 model,
@@ -453,9 +494,12 @@ impl Session {
         for &i in &fresh {
             self.fleet.frozen[i] = true;
         }
-        let stats = step_fleet(
+        // The tick advances sim time from the previous tick's to this one's.
+        let t0 = self.schedule.sim_time_s(tick.saturating_sub(1));
+        let stats = step_fleet_in(
             &mut self.fleet,
             &self.env,
+            t0,
             self.schedule.dt_s(),
             self.schedule.steps_per_tick(),
             self.threads,
@@ -481,6 +525,7 @@ impl Session {
 
     /// The states of the ships this process owns, ordered by id.
     fn states(&self, tick: u64, sim_time_s: f64, wall_time_unix_ms: u64) -> Vec<ShipState> {
+        let wind = self.env.wind_at(sim_time_s);
         self.index
             .values()
             .map(|&i| (i, &self.ships[i]))
@@ -491,6 +536,8 @@ impl Session {
                 } else {
                     ShipStatus::Ok
                 };
+                let state = &self.fleet.states[i];
+                let env = self.env.at(wind, state.x_m, state.y_m);
                 ship_state(
                     Stamp {
                         id: &ship.id,
@@ -501,9 +548,9 @@ impl Session {
                         wall_time_unix_ms,
                         status,
                     },
-                    &self.fleet.states[i],
+                    state,
                     &ship.orders,
-                    &self.env,
+                    &env,
                     &self.plane,
                 )
             })

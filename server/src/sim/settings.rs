@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::geo::LocalTangentPlane;
 use super::schedule::TickSchedule;
-use crate::physics::{Environment, DEFAULT_DT_S};
+use crate::physics::{EnvironmentField, EnvironmentSpec, DEFAULT_DT_S};
 
 /// How the session runs. Every key has a default, so a config file names only what it
 /// changes.
@@ -27,10 +27,9 @@ pub struct SessionSettings {
     pub physics_threads: usize,
     /// Requests the tick loop queues before transports get 503 `server_busy`.
     pub request_queue: usize,
-    /// Uniform current, the direction it sets toward: north component, m/s.
-    pub current_north_mps: f64,
-    /// East component of the current, m/s.
-    pub current_east_mps: f64,
+    /// Wind, gusts and current at the start (`[session.environment]`); the instructor
+    /// changes them during the run with `PUT /api/v1/environment`.
+    pub environment: EnvironmentSpec,
 }
 
 impl Default for SessionSettings {
@@ -45,8 +44,7 @@ impl Default for SessionSettings {
             max_ships: 5000,
             physics_threads: 0,
             request_queue: 1024,
-            current_north_mps: 0.0,
-            current_east_mps: 0.0,
+            environment: EnvironmentSpec::default(),
         }
     }
 }
@@ -108,13 +106,8 @@ impl SessionSettings {
         if self.request_queue == 0 {
             return Err(invalid("request_queue", "must be at least 1"));
         }
-        for (key, value) in [
-            ("current_north_mps", self.current_north_mps),
-            ("current_east_mps", self.current_east_mps),
-        ] {
-            if !(value.is_finite() && value.abs() <= 10.0) {
-                return Err(invalid(key, format!("{value} must be within ±10 m/s")));
-            }
+        if let Err((field, reason)) = self.environment.validate() {
+            return Err(invalid("environment", format!("{field}: {reason}")));
         }
         Ok(schedule)
     }
@@ -123,12 +116,8 @@ impl SessionSettings {
         LocalTangentPlane::new(self.origin_lat_deg, self.origin_lon_deg)
     }
 
-    pub fn environment(&self) -> Environment {
-        Environment {
-            current_north_mps: self.current_north_mps,
-            current_east_mps: self.current_east_mps,
-            ..Environment::CALM
-        }
+    pub fn environment(&self) -> EnvironmentField {
+        EnvironmentField::new(self.environment.clone())
     }
 
     /// The fleet-stepping thread count, with 0 resolved to the CPU count.
@@ -167,6 +156,9 @@ mod tests {
         assert_eq!(bad(|s| s.process_id = "a b".into()), "process_id");
         assert_eq!(bad(|s| s.max_ships = 0), "max_ships");
         assert_eq!(bad(|s| s.request_queue = 0), "request_queue");
-        assert_eq!(bad(|s| s.current_east_mps = 50.0), "current_east_mps");
+        assert_eq!(
+            bad(|s| s.environment.current_speed_mps = 50.0),
+            "environment"
+        );
     }
 }

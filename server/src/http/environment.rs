@@ -1,0 +1,52 @@
+//! `/api/v1/environment`: the wind, gusts and current the instructor sets.
+//!
+//! A PUT replaces the whole environment (omitted keys take their calm defaults, so a
+//! script always knows what it set) at the next tick, and answers with the new
+//! environment and that tick; every change is recorded with the session.
+
+use axum::body::Bytes;
+use axum::extract::rejection::BytesRejection;
+use axum::extract::State;
+use axum::Json;
+use serde::Serialize;
+
+use super::error::body_bytes;
+use super::ships::ask;
+use super::ApiState;
+use crate::physics::EnvironmentSpec;
+use crate::sim::decode::decode_json;
+use crate::sim::messages::{ApiError, Request};
+use client_proto::OrderSource;
+
+#[derive(Serialize)]
+pub struct EnvironmentReply {
+    #[serde(flatten)]
+    pub environment: EnvironmentSpec,
+    /// The tick from which it applies (for GET: the tick of the latest frame).
+    pub tick: u64,
+}
+
+pub async fn get(State(api): State<ApiState>) -> Json<EnvironmentReply> {
+    let frame = api.latest.borrow().clone();
+    Json(EnvironmentReply {
+        environment: (*frame.environment).clone(),
+        tick: frame.tick,
+    })
+}
+
+pub async fn put(
+    State(api): State<ApiState>,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json<EnvironmentReply>, ApiError> {
+    let spec: EnvironmentSpec = decode_json(&body_bytes(body, api.body_limit)?)?;
+    let tick = ask(&api, |reply| Request::SetEnvironment {
+        spec: spec.clone(),
+        source: OrderSource::Http,
+        reply: Some(reply),
+    })
+    .await?;
+    Ok(Json(EnvironmentReply {
+        environment: spec,
+        tick,
+    }))
+}
