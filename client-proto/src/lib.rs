@@ -196,6 +196,23 @@ pub struct ShipEvent {
     pub error: Option<ErrorDetail>,
 }
 
+/// An instructor's (or the session's own) action, recorded on `/session/events`: pause
+/// and resume, time scale, environment, placing, adding and removing ships, scripted
+/// manoeuvres. Enough to re-simulate a session from its recording.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SessionEvent {
+    /// The tick at whose start the action took effect.
+    pub tick: u64,
+    pub sim_time_s: f64,
+    pub wall_time_unix_ms: u64,
+    /// Who did it: a token's name, or `local` where no tokens are configured.
+    pub author: String,
+    /// `pause`, `resume`, `time_scale`, `environment`, `place_ship`, `create_ship`, ...
+    pub kind: String,
+    /// The action's own parameters (e.g. the new environment, the ship's new position).
+    pub detail: serde_json::Value,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

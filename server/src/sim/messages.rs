@@ -8,7 +8,8 @@
 use std::sync::Arc;
 
 use client_proto::{
-    CreateShip, ErrorBody, HelmAck, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState,
+    CreateShip, ErrorBody, HelmAck, HelmOrder, HelmRecord, OrderSource, SessionEvent, ShipEvent,
+    ShipState,
 };
 use tokio::sync::oneshot;
 use wheelhouse_physics::EnvironmentSpec;
@@ -70,6 +71,8 @@ pub struct TickFrame {
     /// Every order received since the previous frame, accepted or not.
     pub helm: Vec<HelmRecord>,
     pub events: Vec<ShipEvent>,
+    /// Instructor and session actions that took effect at this tick.
+    pub session_events: Vec<SessionEvent>,
     /// The environment in force during this tick.
     pub environment: Arc<EnvironmentSpec>,
     /// Whether this tick is the first with `environment` (frame 0, and every change).
