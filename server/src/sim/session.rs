@@ -11,7 +11,8 @@ use std::sync::Arc;
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use client_proto::{
-    CreateShip, HelmAck, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState, ShipStatus,
+    CreateShip, HelmAck, HelmOrder, HelmRecord, OrderSource, SessionEvent, ShipEvent, ShipState,
+    ShipStatus,
 };
 
 use super::geo::LocalTangentPlane;
@@ -76,6 +77,7 @@ pub struct Session {
     /// `env`'s spec as frames carry it.
     env_spec: Arc<EnvironmentSpec>,
     env_changed: bool,
+    session_events: Vec<SessionEvent>,
     max_ships: usize,
     threads: usize,
     registry: Arc<ShipRegistry>,
@@ -112,6 +114,7 @@ impl Session {
             env: settings.environment(),
             env_spec: Arc::new(settings.environment.clone()),
             env_changed: true,
+            session_events: Vec::new(),
             max_ships: settings.max_ships,
             threads: settings.threads(),
             registry,
@@ -412,6 +415,7 @@ impl Session {
             helm: std::mem::take(&mut self.helm),
             events: std::mem::take(&mut self.events),
             removed: std::mem::take(&mut self.removed),
+            session_events: std::mem::take(&mut self.session_events),
             environment: self.env_spec.clone(),
             environment_changed: std::mem::take(&mut self.env_changed),
             last,
@@ -422,6 +426,14 @@ impl Session {
         match action {
             Action::SetEnvironment(spec) => {
                 tracing::info!(tick, ?spec, "environment changed");
+                self.session_events.push(SessionEvent {
+                    tick,
+                    sim_time_s: self.schedule.sim_time_s(tick),
+                    wall_time_unix_ms: unix_ms_now(),
+                    author: "local".into(),
+                    kind: "environment".into(),
+                    detail: serde_json::to_value(&spec).unwrap_or_default(),
+                });
                 self.env_spec = Arc::new(spec.clone());
                 self.env = EnvironmentField::new(spec);
                 self.env_changed = true;
