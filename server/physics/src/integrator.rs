@@ -113,10 +113,21 @@ fn rotated((sin_psi, cos_psi): (f64, f64), delta: f64) -> (f64, f64) {
         let (s, c) = libm::sincos(delta);
         return (sin_psi * c + cos_psi * s, cos_psi * c - sin_psi * s);
     }
+    // Multiplications by the reciprocals (constant-folded) rather than divisions: this is
+    // on every stage of every ship.
     let d2 = delta * delta;
-    let s = delta * (1.0 - d2 / 6.0 * (1.0 - d2 / 20.0 * (1.0 - d2 / 42.0 * (1.0 - d2 / 72.0))));
+    let s = delta
+        * (1.0
+            - d2 * (1.0 / 6.0)
+                * (1.0
+                    - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0) * (1.0 - d2 * (1.0 / 72.0)))));
     let c = 1.0
-        - d2 / 2.0 * (1.0 - d2 / 12.0 * (1.0 - d2 / 30.0 * (1.0 - d2 / 56.0 * (1.0 - d2 / 90.0))));
+        - d2 * 0.5
+            * (1.0
+                - d2 * (1.0 / 12.0)
+                    * (1.0
+                        - d2 * (1.0 / 30.0)
+                            * (1.0 - d2 * (1.0 / 56.0) * (1.0 - d2 * (1.0 / 90.0)))));
     (sin_psi * c + cos_psi * s, cos_psi * c - sin_psi * s)
 }
 

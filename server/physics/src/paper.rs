@@ -44,7 +44,11 @@ pub struct PaperModel {
     surge_mass: f64,
     sway_mass: f64,
     rho: f64,
-    diameter: f64,
+    /// 1/D_P and 1/D_P², multiplied where the formulas divide.
+    inv_diameter: f64,
+    inv_diameter2: f64,
+    /// w_R0 / w_P0 of w_R = w_R0 w_P / w_P0.
+    rudder_wake_ratio: f64,
     /// ρ(1−t)D⁴.
     thrust_scale: f64,
     /// ½ρA_R f_α.
@@ -94,7 +98,9 @@ impl PaperModel {
             surge_mass,
             sway_mass,
             rho,
-            diameter: dp,
+            inv_diameter: 1.0 / dp,
+            inv_diameter2: 1.0 / (dp * dp),
+            rudder_wake_ratio: c.w_r0 / c.w_p0,
             thrust_scale: rho * (1.0 - c.t) * dp * dp * dp * dp,
             rudder_scale: 0.5 * rho * p.rudder_area_m2 * f_alpha,
             eta: dp / p.rudder_height_m,
@@ -230,15 +236,14 @@ impl PaperModel {
     #[inline]
     pub fn propeller_thrust(&self, u_p: f64, n: f64) -> f64 {
         let c = &self.c;
-        let d = self.diameter;
         let drag = if u_p > 0.0 {
-            c.c3 * u_p * u_p / (d * d)
+            c.c3 * u_p * u_p * self.inv_diameter2
         } else {
             0.0
         };
         if n >= 0.0 {
             if u_p >= 0.0 {
-                self.thrust_scale * (c.c1 * n * n + c.c2 * n * u_p / d + drag)
+                self.thrust_scale * (c.c1 * n * n + c.c2 * n * u_p * self.inv_diameter + drag)
             } else {
                 self.thrust_scale * c.c1 * n * n
             }
@@ -255,7 +260,11 @@ impl PaperModel {
         let big_c = if stbd { c.c_stbd } else { c.c_port };
         // w_R = w_R0 w_P / w_P0 (eq. 9); with no hull wake astern, none at the rudder.
         let w_p = 1.0 - wake;
-        let w_r = if u >= 0.0 { c.w_r0 * w_p / c.w_p0 } else { 0.0 };
+        let w_r = if u >= 0.0 {
+            self.rudder_wake_ratio * w_p
+        } else {
+            0.0
+        };
         let one_w_r = 1.0 - w_r;
         // b = (1−w_R)u, the rudder's inflow without the propeller race; u = U cos β.
         let b = one_w_r * u;

@@ -26,10 +26,13 @@ pub struct StandardModel {
     c: StandardCoefficients,
     length: f64,
     diameter: f64,
+    inv_diameter: f64,
+    inv_diameter2: f64,
     half_rho_l_d: f64,
     half_rho_l2_d: f64,
     mass: f64,
     surge_mass: f64,
+    inv_surge_mass: f64,
     sway_mass: f64,
     x_g: f64,
     /// Inverse of the sway–yaw mass matrix [[m+m_y, x_G m], [x_G m, I_zG + x_G²m + J_z]].
@@ -65,10 +68,13 @@ impl StandardModel {
             c: c.clone(),
             length: l,
             diameter: dp,
+            inv_diameter: 1.0 / dp,
+            inv_diameter2: 1.0 / (dp * dp),
             half_rho_l_d: 0.5 * rho * l * d,
             half_rho_l2_d: 0.5 * rho * l * l * d,
             mass: m,
             surge_mass: m + c.m_x * mass_scale,
+            inv_surge_mass: 1.0 / (m + c.m_x * mass_scale),
             sway_mass,
             x_g,
             inv_sway_yaw: [[inv[(0, 0)], inv[(0, 1)]], [inv[(1, 0)], inv[(1, 1)]]],
@@ -101,7 +107,7 @@ impl StandardModel {
         }
         let (u, v, r) = (motion.u, motion.v, motion.r);
         let m = self.mass;
-        let u_dot = (f.x + self.sway_mass * v * r + self.x_g * m * r * r) / self.surge_mass;
+        let u_dot = (f.x + self.sway_mass * v * r + self.x_g * m * r * r) * self.inv_surge_mass;
         let rhs_y = f.y - self.surge_mass * u * r;
         let rhs_n = f.n - self.x_g * m * u * r;
         let a = &self.inv_sway_yaw;
@@ -209,15 +215,14 @@ impl StandardModel {
     #[inline]
     pub fn propeller_thrust(&self, u_p: f64, n: f64) -> f64 {
         let c = &self.c;
-        let d = self.diameter;
         let drag = if u_p > 0.0 {
-            c.k_2 * u_p * u_p / (d * d)
+            c.k_2 * u_p * u_p * self.inv_diameter2
         } else {
             0.0
         };
         if n >= 0.0 {
             if u_p >= 0.0 {
-                self.thrust_scale * (c.k_0 * n * n + c.k_1 * n * u_p / d + drag)
+                self.thrust_scale * (c.k_0 * n * n + c.k_1 * n * u_p * self.inv_diameter + drag)
             } else {
                 self.thrust_scale * c.k_0 * n * n
             }
@@ -235,7 +240,7 @@ impl StandardModel {
             let n_race = n.max(0.0);
             let nd = n_race * self.diameter;
             let kt_n2d2 = c.k_0 * nd * nd + c.k_1 * nd * u_p + c.k_2 * u_p * u_p;
-            let jet = (u_p * u_p + 8.0 * kt_n2d2 / std::f64::consts::PI)
+            let jet = (u_p * u_p + (8.0 / std::f64::consts::PI) * kt_n2d2)
                 .max(0.0)
                 .sqrt();
             let inner = u_p + c.kappa * (jet - u_p);
