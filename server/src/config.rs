@@ -12,6 +12,7 @@ use anyhow::Context as _;
 use client_proto::CreateShip;
 use serde::Deserialize;
 
+use crate::foxglove_live::FoxgloveSettings;
 use crate::physics::equilibrium::steady_surge_speed;
 use crate::recorder::RecorderSettings;
 use crate::ships::ShipRegistry;
@@ -39,6 +40,13 @@ pub struct ServerConfig {
     pub zenoh: ZenohSettings,
     #[serde(default)]
     pub recording: RecorderSettings,
+    /// The live Foxglove WebSocket server (off by default).
+    #[serde(default)]
+    pub foxglove: FoxgloveSettings,
+    /// The file this configuration was read from (`None`: the embedded default); the
+    /// recording attaches it as the scenario.
+    #[serde(skip)]
+    pub source: Option<PathBuf>,
     /// The ships of the first tick.
     #[serde(default = "default_fleet")]
     pub ships: Vec<InitialShip>,
@@ -173,7 +181,9 @@ pub fn load(path: Option<&Path>) -> anyhow::Result<ServerConfig> {
         Some(path) => {
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("cannot read the config file {}", path.display()))?;
-            Ok(parse(&text, &path.display().to_string())?)
+            let mut config = parse(&text, &path.display().to_string())?;
+            config.source = Some(path.to_owned());
+            Ok(config)
         }
     }
 }
@@ -228,6 +238,7 @@ mod tests {
         assert_eq!(c.http, HttpSettings::default());
         assert_eq!(c.zenoh, ZenohSettings::default());
         assert_eq!(c.recording, RecorderSettings::default());
+        assert_eq!(c.foxglove, FoxgloveSettings::default());
         assert_eq!(c.ships_dir, None);
         let ids: Vec<_> = c.ships.iter().map(|s| s.model.as_str()).collect();
         assert_eq!(ids, ["kvlcc2", "esso-osaka"]);

@@ -7,12 +7,14 @@
 //!   their metrics, run offline on the physics; [`report`]: the paper's validation
 //!   programme as a report with figures.
 //! - [`sim`]: the tick loop that owns the session's ships, and its typed messages.
-//! - [`http`], [`zenoh_io`]: the transports; [`recorder`]: the MCAP recorder.
+//! - [`http`], [`zenoh_io`]: the transports; [`recorder`]: the MCAP recorder;
+//!   [`foxglove_live`]: the live Foxglove WebSocket view.
 //! - [`config`], [`server`]: the server's configuration and its assembly.
 //! - [`cli`]: the command line.
 
 pub mod cli;
 pub mod config;
+pub mod foxglove_live;
 pub mod http;
 pub mod manoeuvre;
 /// The pure physics, a crate of its own (`server/physics`) so that it cannot depend on

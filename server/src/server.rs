@@ -2,7 +2,7 @@
 //!
 //! Start order: the HTTP listener is bound first (a port already taken fails before
 //! anything else starts), then Zenoh and the recorder, whose sinks go to the tick loop,
-//! then the loop's clock, then the HTTP API. Shutdown runs the other way round so that
+//! and the live Foxglove server, then the loop's clock, then the HTTP API. Shutdown runs the other way round so that
 //! nothing is lost: HTTP stops taking requests, the loop runs its last tick (applying
 //! every order it accepted) and hands that frame to every sink, Zenoh closes, and the
 //! recorder finishes its file.
@@ -16,9 +16,10 @@ use anyhow::Context as _;
 use tokio::sync::{oneshot, watch};
 use tokio::task::JoinHandle;
 
-use crate::config::ServerConfig;
+use crate::config::{ServerConfig, DEFAULT_CONFIG};
+use crate::foxglove_live::{self, LiveHandle};
 use crate::http::{self, ApiState, StatusFn};
-use crate::recorder::{self, RecorderHandle, SessionInfo};
+use crate::recorder::{self, RecorderHandle, Scenario, SessionInfo};
 use crate::sim::messages::{FrameSink, Requests, TickFrame};
 use crate::sim::{SimHandle, SimStats, Simulation};
 use crate::zenoh_io::{self, ZenohHandle};
@@ -34,6 +35,8 @@ pub struct RunningServer {
     pub zenoh_endpoints: Vec<String>,
     /// The MCAP file being written; `None` when recording is disabled.
     pub recording: Option<PathBuf>,
+    /// The live Foxglove WebSocket server's port; `None` when it is off.
+    pub foxglove_port: Option<u16>,
     requests: Requests,
     latest: watch::Receiver<Arc<TickFrame>>,
     sim: SimHandle,
@@ -41,6 +44,7 @@ pub struct RunningServer {
     http_task: JoinHandle<std::io::Result<()>>,
     zenoh: Option<ZenohHandle>,
     recorder: Arc<Mutex<Option<RecorderHandle>>>,
+    live: Option<LiveHandle>,
 }
 
 /// Starts everything `config` asks for.
@@ -73,17 +77,18 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
         .map(|z| z.listen_endpoints().to_vec())
         .unwrap_or_default();
 
+    let info = SessionInfo {
+        started_unix_ns: sim.started_unix_ns(),
+        origin_lat_deg: config.session.origin_lat_deg,
+        origin_lon_deg: config.session.origin_lon_deg,
+        tick_hz: config.session.tick_hz,
+        dt_s: config.session.dt_s,
+        version: env!("CARGO_PKG_VERSION").to_owned(),
+        models: registry.models().map(|m| m.spec.clone()).collect(),
+    };
     let recorder = if config.recording.enabled {
-        let info = SessionInfo {
-            started_unix_ns: sim.started_unix_ns(),
-            origin_lat_deg: config.session.origin_lat_deg,
-            origin_lon_deg: config.session.origin_lon_deg,
-            tick_hz: config.session.tick_hz,
-            dt_s: config.session.dt_s,
-            version: env!("CARGO_PKG_VERSION").to_owned(),
-            models: registry.models().map(|m| m.spec.clone()).collect(),
-        };
-        match recorder::start(&config.recording, info) {
+        let scenario = scenario(&config, &initial);
+        match recorder::start_with(&config.recording, info.clone(), Some(&scenario)) {
             Ok((sink, handle)) => {
                 sinks.push(sink);
                 Some(handle)
@@ -96,6 +101,26 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
     } else {
         None
     };
+    let live = if config.foxglove.enabled {
+        let limit = config.recording.per_ship_channel_limit;
+        match foxglove_live::start(&config.foxglove, &info, limit).await {
+            Ok((sink, handle)) => {
+                sinks.push(sink);
+                Some(handle)
+            }
+            Err(e) => {
+                close_zenoh(zenoh).await;
+                drop(sinks);
+                if let Some(recorder) = recorder {
+                    let _ = tokio::task::spawn_blocking(move || recorder.join()).await;
+                }
+                return Err(e.context("foxglove"));
+            }
+        }
+    } else {
+        None
+    };
+    let foxglove_port = live.as_ref().map(LiveHandle::port);
     let recording = recorder.as_ref().map(|r| r.path().to_owned());
 
     let requests = sim.requests();
@@ -140,7 +165,7 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
             })
             .await
     });
-    tracing::info!(%http_addr, ?zenoh_endpoints, ?recording, "server started");
+    tracing::info!(%http_addr, ?zenoh_endpoints, ?recording, ?foxglove_port, "server started");
 
     Ok(RunningServer {
         http_addr,
@@ -153,7 +178,33 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
         http_task,
         zenoh,
         recorder,
+        live,
+        foxglove_port,
     })
+}
+
+/// The scenario the recording attaches: the config file as written, and what is in force.
+fn scenario(config: &ServerConfig, initial: &[client_proto::CreateShip]) -> Scenario {
+    let (source, file_name, text) = match &config.source {
+        Some(path) => (
+            path.display().to_string(),
+            path.file_name()
+                .map_or("scenario.toml".into(), |n| n.to_string_lossy().into_owned()),
+            std::fs::read_to_string(path).unwrap_or_else(|e| format!("# unreadable: {e}\n")),
+        ),
+        None => (
+            "<default config>".to_owned(),
+            "default.toml".to_owned(),
+            DEFAULT_CONFIG.to_owned(),
+        ),
+    };
+    Scenario {
+        source,
+        file_name,
+        text,
+        session: serde_json::to_value(&config.session).unwrap_or_default(),
+        ships: serde_json::to_value(initial).unwrap_or_default(),
+    }
 }
 
 fn recorder_status(recorder: Arc<Mutex<Option<RecorderHandle>>>) -> StatusFn {
@@ -229,6 +280,12 @@ impl RunningServer {
         if let Some(zenoh) = self.zenoh {
             if let Err(e) = zenoh.close().await {
                 note(e.context("closing zenoh"));
+            }
+        }
+
+        if let Some(live) = self.live {
+            if let Err(e) = live.stop().await {
+                note(e.context("foxglove"));
             }
         }
 

@@ -136,11 +136,11 @@ pub struct GeoJson<'a> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use serde_json::Value;
 
-    fn state(id: &str, lat: f64, lon: f64) -> ShipState {
+    pub(crate) fn state(id: &str, lat: f64, lon: f64) -> ShipState {
         let mut v: Value =
             serde_json::from_str(include_str!("schemas/wheelhouse.ShipState.json")).unwrap();
         // Build a state from the schema's required list so the test tracks the struct.

@@ -13,6 +13,22 @@ use mcap::{McapResult, Writer};
 
 use super::schemas;
 
+/// The fleet-wide topics besides the fleet and session-helm channels.
+pub mod topics {
+    /// `foxglove.FrameTransforms`: world → `ship/{id}` for every ship, once per tick.
+    pub const TF: &str = "/tf";
+    /// `foxglove.SceneUpdate`: the hull outlines.
+    pub const SCENE: &str = "/scene";
+    /// `foxglove.Log`: session and ship events, one line each.
+    pub const LOG: &str = "/session/log";
+    /// `wheelhouse.SessionEvent`: instructor and session actions.
+    pub const ACTIONS: &str = "/session/actions";
+    /// `wheelhouse.EnvironmentRecord`: the environment at tick 0 and at every change.
+    pub const ENVIRONMENT: &str = "/session/environment";
+    /// `wheelhouse.ShipEvent`: rejected orders, freezes, removals.
+    pub const EVENTS: &str = "/session/events";
+}
+
 /// The schema id of every message kind, added once when the file is created.
 #[derive(Debug, Clone, Copy)]
 pub struct SchemaIds {
@@ -22,6 +38,11 @@ pub struct SchemaIds {
     pub fleet_state: u16,
     pub location_fix: u16,
     pub geojson: u16,
+    pub frame_transforms: u16,
+    pub scene_update: u16,
+    pub log: u16,
+    pub session_event: u16,
+    pub environment: u16,
 }
 
 impl SchemaIds {
@@ -39,6 +60,27 @@ impl SchemaIds {
                 LOCATION_FIX_JSON.as_bytes(),
             )?,
             geojson: writer.add_schema(GEOJSON, ENCODING, GEOJSON_JSON.as_bytes())?,
+            frame_transforms: writer.add_schema(
+                FRAME_TRANSFORMS,
+                ENCODING,
+                FRAME_TRANSFORMS_JSON.as_bytes(),
+            )?,
+            scene_update: writer.add_schema(
+                SCENE_UPDATE,
+                ENCODING,
+                SCENE_UPDATE_JSON.as_bytes(),
+            )?,
+            log: writer.add_schema(LOG, ENCODING, LOG_JSON.as_bytes())?,
+            session_event: writer.add_schema(
+                SESSION_EVENT,
+                ENCODING,
+                SESSION_EVENT_JSON.as_bytes(),
+            )?,
+            environment: writer.add_schema(
+                ENVIRONMENT_RECORD,
+                ENCODING,
+                ENVIRONMENT_RECORD_JSON.as_bytes(),
+            )?,
         })
     }
 }
@@ -73,6 +115,8 @@ pub struct Layout {
     fleet: Option<FleetChannels>,
     session_events: Option<u16>,
     session_helm: Option<u16>,
+    /// The other fleet-wide channels (`/tf`, `/scene`, `/session/...`), by topic.
+    shared: HashMap<&'static str, u16>,
     /// Next sequence number of each channel, indexed by channel id.
     sequences: Vec<u32>,
 }
@@ -87,6 +131,7 @@ impl Layout {
             fleet: None,
             session_events: None,
             session_helm: None,
+            shared: HashMap::new(),
             sequences: Vec::new(),
         }
     }
@@ -121,7 +166,7 @@ impl Layout {
         if let Some(id) = self.session_events {
             return Ok(id);
         }
-        let id = add(writer, self.schemas.ship_event, "/session/events", None)?;
+        let id = add(writer, self.schemas.ship_event, topics::EVENTS, None)?;
         self.session_events = Some(id);
         Ok(id)
     }
@@ -133,6 +178,21 @@ impl Layout {
         }
         let id = add(writer, self.schemas.helm_record, "/session/helm", None)?;
         self.session_helm = Some(id);
+        Ok(id)
+    }
+
+    /// A fleet-wide channel, added the first time it is used.
+    pub fn shared<W: Write + Seek>(
+        &mut self,
+        writer: &mut Writer<W>,
+        topic: &'static str,
+        schema: fn(&SchemaIds) -> u16,
+    ) -> McapResult<u16> {
+        if let Some(&id) = self.shared.get(topic) {
+            return Ok(id);
+        }
+        let id = add(writer, schema(&self.schemas), topic, None)?;
+        self.shared.insert(topic, id);
         Ok(id)
     }
 

@@ -6,8 +6,14 @@
 //!   `/ships/{id}/location` (`foxglove.LocationFix`) for the first `per_ship_channel_limit` ships;
 //! - `/fleet/state` (`wheelhouse.FleetState`), `/fleet/geojson` (`foxglove.GeoJSON`) and
 //!   `/fleet/helm` for the ships beyond it;
-//! - `/session/events` (`wheelhouse.ShipEvent`), `/session/helm` (orders for unknown ships);
-//! - metadata `wheelhouse.session` and `wheelhouse.model.{id}`.
+//! - `/tf` (`foxglove.FrameTransforms`, every ship every tick) and `/scene`
+//!   (`foxglove.SceneUpdate`, the hulls to scale) for Foxglove's 3D panel;
+//! - `/session/events` (`wheelhouse.ShipEvent`), `/session/actions` (`wheelhouse.SessionEvent`:
+//!   instructor and session actions), `/session/log` (`foxglove.Log`: both, as text),
+//!   `/session/environment` (`wheelhouse.EnvironmentRecord`, at tick 0 and every change),
+//!   `/session/helm` (orders for unknown ships);
+//! - metadata `wheelhouse.session`, `wheelhouse.model.{id}` and `wheelhouse.scenario`, and
+//!   the scenario file as an attachment.
 //!
 //! All messages are JSON with a JSON schema; `log_time` is the session start plus sim time.
 
@@ -16,11 +22,15 @@ mod foxglove;
 mod handle;
 mod json_seq;
 mod layout;
+mod log;
 mod recording;
-mod schemas;
+mod scenario;
+mod scene;
+pub mod schemas;
 mod session;
 mod sink;
 mod status;
+mod tf;
 mod thread;
 
 use std::path::PathBuf;
@@ -28,12 +38,18 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 pub use file::base_name;
+pub use foxglove::LocationFix;
 pub use handle::RecorderHandle;
-pub use recording::{RecorderReport, Recording};
+pub use layout::topics;
+pub use log::Log;
+pub use recording::{hulls_of, EnvironmentRecord, RecorderReport, Recording, SCENE_REFRESH_S};
+pub use scenario::{Scenario, SCENARIO_MEDIA_TYPE, SCENARIO_METADATA};
+pub use scene::{Hull, Hulls, SceneUpdate};
 pub use schemas::{FLEET_STATE, GEOJSON, HELM_RECORD, LOCATION_FIX, SHIP_EVENT, SHIP_STATE};
 pub use session::{log_time_ns, SessionInfo, MODEL_METADATA_PREFIX, SESSION_METADATA};
 pub use status::{RecorderState, RecorderStatus};
-pub use thread::{start, FRAME_QUEUE};
+pub use tf::{ship_frame, FrameTransforms, WORLD_FRAME};
+pub use thread::{start, start_with, FRAME_QUEUE};
 
 /// The `[recording]` table of the server configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -16,11 +16,17 @@ use mcap::records::MessageHeader;
 use mcap::{Compression, WriteOptions, Writer};
 use serde::{Deserialize, Serialize};
 
+use std::collections::HashSet;
+
 use super::file::FileIdentity;
 use super::foxglove::{FeatureCollection, GeoJson, LocationFix};
 use super::json_seq::Seq;
-use super::layout::{Layout, Route, SchemaIds};
+use super::layout::{topics, Layout, Route, SchemaIds};
+use super::log::Log;
+use super::scenario::Scenario;
+use super::scene::{Hull, Hulls, SceneUpdate};
 use super::session::{log_time_ns, SessionInfo};
+use super::tf::FrameTransforms;
 use super::RecorderSettings;
 use crate::sim::messages::TickFrame;
 
@@ -53,6 +59,21 @@ pub struct Recording {
     /// The GeoJSON text of the fleet, reused from tick to tick.
     geojson: Vec<u8>,
     fleet_indices: Vec<usize>,
+    hulls: Hulls,
+    /// The ships the last `/scene` message drew, and when (sim time).
+    scene_ships: HashSet<String>,
+    scene_sent_s: Option<f64>,
+}
+
+/// The scene is re-sent at least this often (sim time), for viewers that seek.
+pub const SCENE_REFRESH_S: f64 = 1.0;
+
+/// A `/session/environment` message.
+#[derive(Serialize)]
+pub struct EnvironmentRecord<'a> {
+    pub tick: u64,
+    pub sim_time_s: f64,
+    pub environment: &'a crate::physics::EnvironmentSpec,
 }
 
 /// A `/fleet/state` message: one tick's states of the ships on the fleet channels.
@@ -109,11 +130,23 @@ impl Recording {
             buf: Vec::with_capacity(1024),
             geojson: Vec::new(),
             fleet_indices: Vec::new(),
+            hulls: hulls_of(info),
+            scene_ships: HashSet::new(),
+            scene_sent_s: None,
         };
         // The header and metadata reach the disk at once: an empty session still leaves
         // a file that says what it was.
         recording.flush()?;
         Ok(recording)
+    }
+
+    /// Records what the session was started from: the `wheelhouse.scenario` metadata and
+    /// the scenario file as an attachment.
+    pub fn write_scenario(&mut self, scenario: &Scenario) -> anyhow::Result<()> {
+        self.writer.write_metadata(&scenario.metadata())?;
+        self.writer
+            .attach(&scenario.attachment(self.started_unix_ns))?;
+        self.flush()
     }
 
     pub fn path(&self) -> &Path {
@@ -147,6 +180,40 @@ impl Recording {
             }
         }
         self.write_fleet(frame)?;
+        let log_time = self.log_time(frame.sim_time_s);
+        if !frame.states.is_empty() {
+            let tf = self
+                .layout
+                .shared(&mut self.writer, topics::TF, |s| s.frame_transforms)?;
+            let transforms = FrameTransforms {
+                states: &frame.states,
+                log_time_ns: log_time,
+            };
+            self.write_json(tf, log_time, &transforms)?;
+        }
+        self.write_scene(frame, log_time)?;
+        if frame.environment_changed {
+            let channel = self
+                .layout
+                .shared(&mut self.writer, topics::ENVIRONMENT, |s| s.environment)?;
+            let record = EnvironmentRecord {
+                tick: frame.tick,
+                sim_time_s: frame.sim_time_s,
+                environment: &frame.environment,
+            };
+            self.write_json(channel, log_time, &record)?;
+        }
+        for event in &frame.session_events {
+            let channel = self
+                .layout
+                .shared(&mut self.writer, topics::ACTIONS, |s| s.session_event)?;
+            let time = self.log_time(event.sim_time_s);
+            self.write_json(channel, time, event)?;
+            let log = self
+                .layout
+                .shared(&mut self.writer, topics::LOG, |s| s.log)?;
+            self.write_json(log, time, &Log::of_session_event(event, time))?;
+        }
         for record in &frame.helm {
             let channel = match self.layout.known_route(&record.id) {
                 Some(Route::Own(channels)) => channels.helm,
@@ -158,8 +225,12 @@ impl Recording {
         if !frame.events.is_empty() {
             let channel = self.layout.session_events(&mut self.writer)?;
             let log_time = self.log_time(frame.sim_time_s);
+            let log = self
+                .layout
+                .shared(&mut self.writer, topics::LOG, |s| s.log)?;
             for event in &frame.events {
                 self.write_json(channel, log_time, event)?;
+                self.write_json(log, log_time, &Log::of_ship_event(event, log_time))?;
             }
         }
         self.frames += 1;
@@ -216,6 +287,40 @@ impl Recording {
         log_time_ns(self.started_unix_ns, sim_time_s)
     }
 
+    /// `/scene`: the hulls, when the fleet changed or the last scene is a second old.
+    fn write_scene(&mut self, frame: &TickFrame, log_time: u64) -> anyhow::Result<()> {
+        let changed = frame.states.len() != self.scene_ships.len()
+            || !frame.removed.is_empty()
+            || frame
+                .states
+                .iter()
+                .any(|s| !self.scene_ships.contains(&s.id));
+        let stale = self
+            .scene_sent_s
+            .is_none_or(|t| frame.sim_time_s - t >= SCENE_REFRESH_S);
+        if !(changed || stale) || (frame.states.is_empty() && frame.removed.is_empty()) {
+            return Ok(());
+        }
+        let channel = self
+            .layout
+            .shared(&mut self.writer, topics::SCENE, |s| s.scene_update)?;
+        let scene = SceneUpdate::new(
+            frame
+                .states
+                .iter()
+                .map(|s| (s.id.as_str(), s.model.as_str())),
+            frame.removed.iter().map(String::as_str),
+            &self.hulls,
+            log_time,
+        );
+        self.write_json(channel, log_time, &scene)?;
+        self.scene_ships.clear();
+        self.scene_ships
+            .extend(frame.states.iter().map(|s| s.id.clone()));
+        self.scene_sent_s = Some(frame.sim_time_s);
+        Ok(())
+    }
+
     fn write_fleet(&mut self, frame: &TickFrame) -> anyhow::Result<()> {
         let Some(&first) = self.fleet_indices.first() else {
             return Ok(());
@@ -267,6 +372,22 @@ impl Recording {
         self.messages += 1;
         Ok(())
     }
+}
+
+/// Each model's length and beam, for the hull outlines.
+pub fn hulls_of(info: &SessionInfo) -> Hulls {
+    Hulls(
+        info.models
+            .iter()
+            .map(|m| {
+                let hull = Hull {
+                    length_m: m.particulars.length_m,
+                    beam_m: m.particulars.beam_m,
+                };
+                (m.id.clone(), hull)
+            })
+            .collect(),
+    )
 }
 
 fn write_options(settings: &RecorderSettings, version: &str) -> anyhow::Result<WriteOptions> {

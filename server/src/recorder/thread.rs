@@ -15,6 +15,7 @@ use anyhow::{anyhow, Context};
 use super::file::create_unique;
 use super::handle::RecorderHandle;
 use super::recording::{RecorderReport, Recording};
+use super::scenario::Scenario;
 use super::session::SessionInfo;
 use super::sink::RecorderSink;
 use super::status::{RecorderState, SharedStatus};
@@ -29,9 +30,24 @@ pub fn start(
     settings: &RecorderSettings,
     info: SessionInfo,
 ) -> anyhow::Result<(Box<dyn FrameSink>, RecorderHandle)> {
+    start_with(settings, info, None)
+}
+
+/// [`start`], recording the scenario the session was started from too.
+pub fn start_with(
+    settings: &RecorderSettings,
+    info: SessionInfo,
+    scenario: Option<&Scenario>,
+) -> anyhow::Result<(Box<dyn FrameSink>, RecorderHandle)> {
     let (file, path) = create_unique(&settings.dir, info.started_unix_ns)
         .with_context(|| format!("cannot create a recording in {}", settings.dir.display()))?;
-    let recording = match Recording::from_file(file, path.clone(), settings, &info) {
+    let created = Recording::from_file(file, path.clone(), settings, &info).and_then(|mut r| {
+        if let Some(scenario) = scenario {
+            r.write_scenario(scenario)?;
+        }
+        Ok(r)
+    });
+    let recording = match created {
         Ok(recording) => recording,
         Err(e) => {
             // Nothing useful is in it; a stray empty file would look like a recording.

@@ -6,10 +6,12 @@
 //! - [`session`]: the ships and the orders waiting for the next tick boundary.
 //! - [`tick_loop`]: the thread that advances the session on the clock.
 //! - [`schedule`], [`geo`], [`snapshot`]: tick arithmetic, positions, the state message.
+//! - [`replay`]: what is recorded so that a recording can be re-simulated exactly.
 
 pub mod decode;
 pub mod geo;
 pub mod messages;
+pub mod replay;
 pub mod schedule;
 pub mod session;
 pub mod settings;

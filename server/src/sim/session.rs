@@ -302,6 +302,34 @@ impl Session {
         Ok(first)
     }
 
+    /// Queues a ship exactly as a recording's `create_ship` event describes it (the
+    /// re-simulation of [`super::replay`]); checked only for a free id.
+    pub(crate) fn queue_exact_create(
+        &mut self,
+        id: String,
+        model: Arc<ShipModel>,
+        state: physics::ShipState,
+        orders: Orders,
+    ) -> Result<(), ApiError> {
+        check_ship_id(&id)?;
+        if self.roster.contains_key(&id) || self.leaving.contains(&id) {
+            return Err(ApiError::new(
+                409,
+                "duplicate_id",
+                format!("ship {id:?} exists"),
+                None,
+            ));
+        }
+        self.roster.insert(id.clone(), model.clone());
+        self.pending.push(Action::Create {
+            id,
+            model,
+            state,
+            orders,
+        });
+        Ok(())
+    }
+
     /// Accepts the removal of a ship at the next tick.
     pub fn remove(&mut self, id: &str) -> Result<(), ApiError> {
         if self.roster.remove(id).is_none() {
@@ -444,6 +472,15 @@ impl Session {
                 state,
                 orders,
             } => {
+                let sim_time_s = self.schedule.sim_time_s(tick);
+                self.session_events.push(super::replay::created_event(
+                    tick,
+                    sim_time_s,
+                    &id,
+                    model.id(),
+                    &state,
+                    &orders,
+                ));
                 let controls = Controls {
                     rudder_order_rad: orders.rudder_deg.to_radians(),
                     rps_order: orders.rps,

@@ -1,0 +1,161 @@
+//! What a session records so that a recording can be re-simulated bit for bit.
+//!
+//! A ship's wire state does not determine its physics state: the heading is wrapped and
+//! in degrees, the yaw rate and rudder are in degrees too, and the round trip through
+//! degrees is not exact. So when a ship enters the session, the session also records its
+//! exact physics state and orders as a `create_ship` [`SessionEvent`] (JSON numbers
+//! round-trip f64 exactly), and [`Session::queue_exact_create`] puts that same ship back
+//! into a fresh session. Everything else a re-simulation needs (orders, removals, the
+//! environment) goes through the session's ordinary requests.
+
+use std::sync::Arc;
+
+use client_proto::SessionEvent;
+use serde::{Deserialize, Serialize};
+
+use super::messages::ApiError;
+use super::session::{unix_ms_now, Session};
+use super::snapshot::Orders;
+use crate::physics::{self, ShipModel};
+
+/// The `kind` of the session event recorded when a ship enters the session.
+pub const CREATE_SHIP: &str = "create_ship";
+
+/// The physics state of a ship, field for field (the physics crate's type has no serde).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ExactState {
+    pub x_m: f64,
+    pub y_m: f64,
+    pub psi_rad: f64,
+    pub u_mps: f64,
+    pub v_mps: f64,
+    pub r_radps: f64,
+    pub rudder_rad: f64,
+    pub rps: f64,
+}
+
+impl From<&physics::ShipState> for ExactState {
+    fn from(s: &physics::ShipState) -> Self {
+        ExactState {
+            x_m: s.x_m,
+            y_m: s.y_m,
+            psi_rad: s.psi_rad,
+            u_mps: s.u_mps,
+            v_mps: s.v_mps,
+            r_radps: s.r_radps,
+            rudder_rad: s.rudder_rad,
+            rps: s.rps,
+        }
+    }
+}
+
+impl From<ExactState> for physics::ShipState {
+    fn from(s: ExactState) -> Self {
+        physics::ShipState {
+            x_m: s.x_m,
+            y_m: s.y_m,
+            psi_rad: s.psi_rad,
+            u_mps: s.u_mps,
+            v_mps: s.v_mps,
+            r_radps: s.r_radps,
+            rudder_rad: s.rudder_rad,
+            rps: s.rps,
+        }
+    }
+}
+
+/// The `detail` of a `create_ship` event.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CreatedShip {
+    pub id: String,
+    pub model: String,
+    pub state: ExactState,
+    pub rudder_order_deg: f64,
+    pub rps_order: f64,
+}
+
+/// The event recorded when ship `id` enters the session at `tick`.
+pub(crate) fn created_event(
+    tick: u64,
+    sim_time_s: f64,
+    id: &str,
+    model: &str,
+    state: &physics::ShipState,
+    orders: &Orders,
+) -> SessionEvent {
+    let created = CreatedShip {
+        id: id.to_owned(),
+        model: model.to_owned(),
+        state: state.into(),
+        rudder_order_deg: orders.rudder_deg,
+        rps_order: orders.rps,
+    };
+    SessionEvent {
+        tick,
+        sim_time_s,
+        wall_time_unix_ms: unix_ms_now(),
+        author: "local".into(),
+        kind: CREATE_SHIP.into(),
+        detail: serde_json::to_value(created).unwrap_or_default(),
+    }
+}
+
+impl CreatedShip {
+    /// Queues this ship, exactly as recorded, for `session`'s next tick.
+    pub fn queue(&self, session: &mut Session, model: Arc<ShipModel>) -> Result<(), ApiError> {
+        if model.id() != self.model {
+            return Err(ApiError::new(
+                422,
+                "invalid_field",
+                format!("model {:?} given for a {:?}", model.id(), self.model),
+                Some("model"),
+            ));
+        }
+        session.queue_exact_create(
+            self.id.clone(),
+            model,
+            self.state.into(),
+            Orders {
+                rudder_deg: self.rudder_order_deg,
+                rps: self.rps_order,
+            },
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn json_round_trips_every_bit() {
+        // Values whose shortest decimal form needs all 17 digits, and awkward ones.
+        let mut x = 0.1f64;
+        for i in 0..10_000 {
+            x = (x * 1.618_033_988_749_895 + 0.3).fract() * 10f64.powi(i % 40 - 20);
+            let state = ExactState {
+                x_m: x,
+                y_m: -x,
+                psi_rad: x.sqrt(),
+                u_mps: 1.0 / (x + 1.0),
+                v_mps: x * 1e-300,
+                r_radps: -0.0,
+                rudder_rad: f64::MIN_POSITIVE,
+                rps: f64::MAX,
+            };
+            let text = serde_json::to_string(&state).unwrap();
+            let back: ExactState = serde_json::from_str(&text).unwrap();
+            for (a, b) in [
+                (state.x_m, back.x_m),
+                (state.psi_rad, back.psi_rad),
+                (state.u_mps, back.u_mps),
+                (state.v_mps, back.v_mps),
+                (state.r_radps, back.r_radps),
+                (state.rudder_rad, back.rudder_rad),
+                (state.rps, back.rps),
+            ] {
+                assert_eq!(a.to_bits(), b.to_bits(), "{text}");
+            }
+        }
+    }
+}
