@@ -8,7 +8,8 @@
 //!   programme as a report with figures.
 //! - [`sim`]: the tick loop that owns the session's ships, and its typed messages.
 //! - [`http`], [`zenoh_io`]: the transports; [`recorder`]: the MCAP recorder;
-//!   [`foxglove_live`]: the live Foxglove WebSocket view.
+//!   [`foxglove_live`]: the live Foxglove WebSocket view; [`replay`]: reading recordings
+//!   back (replay, exact re-simulation, inspection, recovery of damaged files).
 //! - [`config`], [`server`]: the server's configuration and its assembly.
 //! - [`cli`]: the command line.
 
@@ -21,6 +22,7 @@ pub mod manoeuvre;
 /// any transport.
 pub use wheelhouse_physics as physics;
 pub mod recorder;
+pub mod replay;
 pub mod report;
 pub mod server;
 pub mod ships;

@@ -26,6 +26,12 @@ enum Command {
     Manoeuvre(cli::manoeuvre::ManoeuvreCommand),
     /// Run the paper's validation programme for a ship and write a report with figures.
     Report(cli::report::ReportArgs),
+    /// Republish a recording on Zenoh and Foxglove, or --verify it by re-simulation.
+    Replay(cli::replay::ReplayArgs),
+    /// Summarise a recording, or export one ship's track as CSV.
+    Inspect(cli::inspect::InspectArgs),
+    /// Write a well-formed copy of a damaged recording.
+    Recover(cli::recover::RecoverArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -36,6 +42,9 @@ fn main() -> std::process::ExitCode {
         Some(Command::Ships(args)) => cli::ships::run(args),
         Some(Command::Manoeuvre(cmd)) => cli::manoeuvre::run(cmd),
         Some(Command::Report(args)) => cli::report::run(args),
+        Some(Command::Replay(args)) => cli::replay::run(args),
+        Some(Command::Inspect(args)) => cli::inspect::run(args),
+        Some(Command::Recover(args)) => cli::recover::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

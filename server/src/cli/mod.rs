@@ -1,6 +1,9 @@
 //! The `wheelhouse` command line: one module per subcommand.
 
+pub mod inspect;
 pub mod manoeuvre;
+pub mod recover;
+pub mod replay;
 pub mod report;
 pub mod serve;
 pub mod ships;

@@ -1,0 +1,22 @@
+//! Recordings read back: replayed, re-simulated exactly, inspected and recovered.
+//!
+//! - [`read`]: one linear pass over a file, whole or damaged, decoding the wheelhouse
+//!   messages and keeping every record.
+//! - [`verify`]: re-simulates the session from its recorded inputs and compares every
+//!   state bit for bit.
+//! - [`frames`], [`republish`]: the recording as tick frames, republished on Zenoh and
+//!   the live Foxglove server at recorded pace.
+//! - [`inspect`]: a summary and one ship's track as CSV.
+//! - [`recover`]: a well-formed copy of a damaged file.
+
+pub mod frames;
+pub mod inspect;
+pub mod read;
+pub mod recover;
+pub mod republish;
+pub mod verify;
+
+pub use read::Recorded;
+pub use recover::{recover, RecoverReport};
+pub use republish::{replay, ReplayOptions, ReplayReport};
+pub use verify::{verify, Difference, VerifyReport};

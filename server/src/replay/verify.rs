@@ -1,0 +1,304 @@
+//! `replay --verify`: re-simulate a recording from its inputs and compare bit for bit.
+//!
+//! A fresh [`Session`] with the recording's grid, origin, models and initial environment
+//! is driven tick by tick with what the recording says went in: each ship as its
+//! `create_ship` event describes it (its exact physics state), each accepted order at its
+//! `applied_tick` in arrival order, each environment change and each removal at its tick.
+//! Every recorded state is then compared with the re-simulated one field by field, f64s
+//! by their bit patterns; the first difference is reported. The session's own code does
+//! the re-simulation, so what is checked is the server, not a copy of it.
+
+use std::collections::{BTreeMap, HashMap};
+use std::sync::Arc;
+
+use anyhow::{anyhow, bail, Context as _};
+use client_proto::{HelmRecord, ShipState};
+use serde::Serialize;
+
+use super::read::Recorded;
+use crate::physics::ShipModel;
+use crate::ships::ShipRegistry;
+use crate::sim::replay::{CreatedShip, CREATE_SHIP};
+use crate::sim::session::Session;
+use crate::sim::SessionSettings;
+
+/// The first state that differs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Difference {
+    pub tick: u64,
+    pub ship: String,
+    pub field: String,
+    pub recorded: String,
+    pub resimulated: String,
+}
+
+/// What a verification found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VerifyReport {
+    pub ticks: u64,
+    pub states_compared: u64,
+    pub ships: usize,
+    pub orders_applied: usize,
+    pub environment_changes: usize,
+    pub removals: usize,
+    /// `None`: every recorded state was reproduced bit for bit.
+    pub first_difference: Option<Difference>,
+}
+
+impl VerifyReport {
+    pub fn identical(&self) -> bool {
+        self.first_difference.is_none()
+    }
+}
+
+/// The inputs of one tick, applied before it is produced.
+#[derive(Default)]
+struct TickInputs<'a> {
+    creates: Vec<CreatedShip>,
+    environment: Option<&'a crate::physics::EnvironmentSpec>,
+    orders: Vec<&'a HelmRecord>,
+    removals: Vec<&'a str>,
+}
+
+fn meta_f64(meta: &BTreeMap<String, String>, key: &str) -> anyhow::Result<f64> {
+    meta.get(key)
+        .ok_or_else(|| anyhow!("the session metadata has no {key}"))?
+        .parse()
+        .with_context(|| format!("session metadata {key}"))
+}
+
+/// The session the recording was made in, as far as re-simulation needs it.
+fn settings(rec: &Recorded) -> anyhow::Result<SessionSettings> {
+    let meta = rec
+        .session()
+        .ok_or_else(|| anyhow!("the recording has no wheelhouse.session metadata"))?;
+    let initial = rec
+        .environments
+        .iter()
+        .find(|e| e.tick == 0)
+        .map(|e| e.environment.clone())
+        .unwrap_or_default();
+    Ok(SessionSettings {
+        tick_hz: meta_f64(meta, "tick_hz")?,
+        dt_s: meta_f64(meta, "dt_s")?,
+        origin_lat_deg: meta_f64(meta, "origin_lat_deg")?,
+        origin_lon_deg: meta_f64(meta, "origin_lon_deg")?,
+        // The thread count changes nothing (the physics is deterministic across it).
+        physics_threads: 1,
+        max_ships: usize::MAX,
+        environment: initial,
+        ..SessionSettings::default()
+    })
+}
+
+/// Re-simulates `rec` and compares every state.
+pub fn verify(rec: &Recorded) -> anyhow::Result<VerifyReport> {
+    let settings = settings(rec)?;
+    let models: HashMap<String, Arc<ShipModel>> = rec
+        .model_specs()
+        .into_iter()
+        .map(|spec| {
+            let id = spec.id.clone();
+            ShipModel::new(spec)
+                .map(|m| (id.clone(), Arc::new(m)))
+                .map_err(|e| anyhow!("model {id} in the recording: {e}"))
+        })
+        .collect::<anyhow::Result<_>>()?;
+
+    let mut recorded: BTreeMap<u64, BTreeMap<&str, &ShipState>> = BTreeMap::new();
+    for state in &rec.states {
+        recorded
+            .entry(state.tick)
+            .or_default()
+            .insert(state.id.as_str(), state);
+    }
+    let Some(&last_tick) = recorded.keys().next_back() else {
+        bail!("the recording holds no ship states");
+    };
+
+    let mut inputs: BTreeMap<u64, TickInputs> = BTreeMap::new();
+    for event in &rec.session_events {
+        match event.kind.as_str() {
+            CREATE_SHIP => {
+                let created: CreatedShip = serde_json::from_value(event.detail.clone())
+                    .with_context(|| format!("create_ship event at tick {}", event.tick))?;
+                inputs.entry(event.tick).or_default().creates.push(created);
+            }
+            // Recorded on /session/environment, with the exact spec.
+            "environment" => {}
+            other => bail!(
+                "tick {}: the recording has a {other:?} action, which --verify cannot \
+                 re-simulate yet",
+                event.tick
+            ),
+        }
+    }
+    for change in rec.environments.iter().filter(|e| e.tick > 0) {
+        inputs.entry(change.tick).or_default().environment = Some(&change.environment);
+    }
+    for order in rec.helm.iter().filter(|h| h.accepted) {
+        let tick = order
+            .applied_tick
+            .ok_or_else(|| anyhow!("an accepted order for {} has no applied_tick", order.id))?;
+        inputs.entry(tick).or_default().orders.push(order);
+    }
+    for event in rec.ship_events.iter().filter(|e| e.kind == "removed") {
+        inputs
+            .entry(event.tick)
+            .or_default()
+            .removals
+            .push(event.id.as_str());
+    }
+
+    let mut session = Session::new(&settings, Arc::new(ShipRegistry::builtin()))
+        .map_err(|e| anyhow!("the recorded session settings: {e}"))?;
+    let mut report = VerifyReport {
+        ticks: 0,
+        states_compared: 0,
+        ships: 0,
+        orders_applied: 0,
+        environment_changes: 0,
+        removals: 0,
+        first_difference: None,
+    };
+    let empty = BTreeMap::new();
+    for tick in 0..=last_tick {
+        let expected = recorded.get(&tick).unwrap_or(&empty);
+        if let Some(input) = inputs.remove(&tick) {
+            for created in input.creates {
+                // A ship created and removed before its first frame never existed.
+                if expected.get(created.id.as_str()).is_none_or(|s| s.seq != 0) {
+                    continue;
+                }
+                let model = models.get(&created.model).cloned().ok_or_else(|| {
+                    anyhow!(
+                        "ship {}: model {} is not in the recording",
+                        created.id,
+                        created.model
+                    )
+                })?;
+                created.queue(&mut session, model).map_err(|e| {
+                    anyhow!("tick {tick}: ship {}: {}", created.id, e.body.error.message)
+                })?;
+                report.ships += 1;
+            }
+            if let Some(spec) = input.environment {
+                session
+                    .set_environment(spec.clone())
+                    .map_err(|e| anyhow!("tick {tick}: environment: {}", e.body.error.message))?;
+                report.environment_changes += 1;
+            }
+            for order in input.orders {
+                if let Err(e) = session.helm(&order.id, order.order, order.source, true) {
+                    report.first_difference = Some(Difference {
+                        tick,
+                        ship: order.id.clone(),
+                        field: "order".into(),
+                        recorded: "accepted".into(),
+                        resimulated: format!("rejected: {}", e.body.error.message),
+                    });
+                    return Ok(report);
+                }
+                report.orders_applied += 1;
+            }
+            for id in input.removals {
+                // The ship is gone either way; a refusal shows in the states below.
+                let _ = session.remove(id);
+                report.removals += 1;
+            }
+        }
+        let frame = session.advance(0, false);
+        report.ticks += 1;
+        if frame.tick != tick {
+            bail!(
+                "the re-simulation produced tick {} for tick {tick}",
+                frame.tick
+            );
+        }
+        let produced: BTreeMap<&str, &ShipState> =
+            frame.states.iter().map(|s| (s.id.as_str(), s)).collect();
+        if let Some(difference) = compare_tick(tick, expected, &produced) {
+            report.first_difference = Some(difference);
+            return Ok(report);
+        }
+        report.states_compared += expected.len() as u64;
+    }
+    Ok(report)
+}
+
+fn compare_tick(
+    tick: u64,
+    expected: &BTreeMap<&str, &ShipState>,
+    produced: &BTreeMap<&str, &ShipState>,
+) -> Option<Difference> {
+    let missing = |ship: &str, recorded: &str, resimulated: &str| Difference {
+        tick,
+        ship: ship.to_owned(),
+        field: "presence".into(),
+        recorded: recorded.into(),
+        resimulated: resimulated.into(),
+    };
+    for (id, want) in expected {
+        let Some(got) = produced.get(id) else {
+            return Some(missing(id, "present", "absent"));
+        };
+        if let Some((field, a, b)) = first_field_difference(want, got) {
+            return Some(Difference {
+                tick,
+                ship: (*id).to_owned(),
+                field: field.into(),
+                recorded: a,
+                resimulated: b,
+            });
+        }
+    }
+    produced
+        .keys()
+        .find(|id| !expected.contains_key(*id))
+        .map(|id| missing(id, "absent", "present"))
+}
+
+/// The first field in which two states differ, f64s compared by their bits; the wall
+/// clock is not part of the simulation and is skipped.
+pub fn first_field_difference(
+    a: &ShipState,
+    b: &ShipState,
+) -> Option<(&'static str, String, String)> {
+    let floats = [
+        ("sim_time_s", a.sim_time_s, b.sim_time_s),
+        ("lat_deg", a.lat_deg, b.lat_deg),
+        ("lon_deg", a.lon_deg, b.lon_deg),
+        ("x_m", a.x_m, b.x_m),
+        ("y_m", a.y_m, b.y_m),
+        ("heading_deg", a.heading_deg, b.heading_deg),
+        ("u_mps", a.u_mps, b.u_mps),
+        ("v_mps", a.v_mps, b.v_mps),
+        ("r_degps", a.r_degps, b.r_degps),
+        ("speed_mps", a.speed_mps, b.speed_mps),
+        ("sog_kn", a.sog_kn, b.sog_kn),
+        ("cog_deg", a.cog_deg, b.cog_deg),
+        ("drift_deg", a.drift_deg, b.drift_deg),
+        ("rudder_deg", a.rudder_deg, b.rudder_deg),
+        ("rudder_order_deg", a.rudder_order_deg, b.rudder_order_deg),
+        ("rps", a.rps, b.rps),
+        ("rps_order", a.rps_order, b.rps_order),
+    ];
+    let show = |x: f64| format!("{x:?} (0x{:016x})", x.to_bits());
+    if a.model != b.model {
+        return Some(("model", a.model.clone(), b.model.clone()));
+    }
+    if a.seq != b.seq {
+        return Some(("seq", a.seq.to_string(), b.seq.to_string()));
+    }
+    if a.status != b.status {
+        return Some((
+            "status",
+            format!("{:?}", a.status),
+            format!("{:?}", b.status),
+        ));
+    }
+    floats
+        .into_iter()
+        .find(|(_, x, y)| x.to_bits() != y.to_bits())
+        .map(|(field, x, y)| (field, show(x), show(y)))
+}
