@@ -3,10 +3,17 @@
 //! Per frame it publishes the events, undeclares removed ships, declares ships seen for the
 //! first time and publishes every state through the ship's own publisher. The per-tick path
 //! serialises into one reused buffer and allocates only the payload Zenoh takes ownership of.
+//!
+//! Declaring is the expensive part: in zenoh 1.10 each declaration costs time proportional
+//! to the keys already declared (measured: 16 000 publishers took 9 s, 16 000 subscribers
+//! 21 s, in a debug build). So a frame spends at most [`DECLARE_BUDGET`] declaring new ships
+//! and leaves the rest for the next frames: the ships already declared keep their states
+//! flowing at the tick rate while a large fleet comes online.
 
 use std::collections::{HashMap, HashSet};
 use std::sync::atomic::Ordering;
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use tokio::sync::{mpsc, oneshot};
 use zenoh::bytes::Encoding;
@@ -15,8 +22,12 @@ use zenoh::qos::CongestionControl;
 use super::ship::{Shared, ShipEndpoints};
 use crate::sim::messages::TickFrame;
 
+/// Time a frame may spend declaring ships seen for the first time.
+pub const DECLARE_BUDGET: Duration = Duration::from_millis(40);
+
 pub struct Publishing {
     shared: Shared,
+    declare_budget: Duration,
     ships: HashMap<String, ShipEndpoints>,
     /// Ships whose declarations failed: not retried every tick (the failure is logged once).
     undeclarable: HashSet<String>,
@@ -24,9 +35,10 @@ pub struct Publishing {
 }
 
 impl Publishing {
-    pub fn new(shared: Shared) -> Self {
+    pub fn new(shared: Shared, declare_budget: Duration) -> Self {
         Publishing {
             shared,
+            declare_budget,
             ships: HashMap::new(),
             undeclarable: HashSet::new(),
             buf: Vec::with_capacity(1024),
@@ -61,7 +73,7 @@ impl Publishing {
         }
     }
 
-    async fn publish(&mut self, frame: &TickFrame) {
+    pub async fn publish(&mut self, frame: &TickFrame) {
         // Events first: a removed ship's last events go out before its publishers close.
         for event in &frame.events {
             self.buf.clear();
@@ -89,9 +101,20 @@ impl Publishing {
                 }
             }
         }
+        let declare_until = Instant::now() + self.declare_budget;
+        let mut declared = 0;
+        let mut waiting = 0;
         for (slot, state) in frame.states.iter().enumerate() {
-            if !self.ships.contains_key(&state.id) && !self.declare(&state.id, slot).await {
-                continue;
+            if !self.ships.contains_key(&state.id) {
+                // At least one declaration per frame, so even a slow fleet comes online.
+                if declared > 0 && Instant::now() >= declare_until {
+                    waiting += 1;
+                    continue;
+                }
+                declared += 1;
+                if !self.declare(&state.id, slot).await {
+                    continue;
+                }
             }
             let ship = &self.ships[&state.id];
             ship.slot.store(slot, Ordering::Relaxed);
@@ -100,6 +123,9 @@ impl Publishing {
             if let Err(e) = ship.state.put(self.buf.as_slice()).await {
                 tracing::warn!(ship = %state.id, "cannot publish a state: {e}");
             }
+        }
+        if waiting > 0 {
+            tracing::debug!(waiting, "ships left to declare on zenoh at the next frame");
         }
     }
 
@@ -120,5 +146,83 @@ impl Publishing {
                 false
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use tokio::sync::watch;
+
+    use super::*;
+    use crate::zenoh_io::{zenoh_config, Keys, ZenohSettings};
+
+    fn frame(tick: u64, ids: &[&str]) -> TickFrame {
+        let state: client_proto::ShipState = serde_json::from_value(serde_json::json!({
+            "id": "", "model": "m", "tick": tick, "seq": tick, "sim_time_s": 0.0,
+            "wall_time_unix_ms": 0, "lat_deg": 0.0, "lon_deg": 0.0, "x_m": 0.0, "y_m": 0.0,
+            "heading_deg": 0.0, "u_mps": 0.0, "v_mps": 0.0, "r_degps": 0.0, "speed_mps": 0.0,
+            "sog_kn": 0.0, "cog_deg": 0.0, "drift_deg": 0.0, "rudder_deg": 0.0,
+            "rudder_order_deg": 0.0, "rps": 0.0, "rps_order": 0.0, "status": "ok"
+        }))
+        .unwrap();
+        TickFrame {
+            tick,
+            states: ids
+                .iter()
+                .map(|id| client_proto::ShipState {
+                    id: (*id).to_owned(),
+                    ..state.clone()
+                })
+                .collect(),
+            ..TickFrame::default()
+        }
+    }
+
+    async fn alive(session: &zenoh::Session) -> usize {
+        let replies = session
+            .liveliness()
+            .get("wheelhouse/ships/*")
+            .await
+            .unwrap();
+        let mut n = 0;
+        while replies.recv_async().await.is_ok() {
+            n += 1;
+        }
+        n
+    }
+
+    // Zenoh refuses tokio's current-thread scheduler.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 1)]
+    async fn a_frame_over_its_budget_leaves_ships_for_the_next() {
+        // No endpoints at all: a session on its own, nothing leaves the process.
+        let settings = ZenohSettings {
+            listen: vec![],
+            ..ZenohSettings::default()
+        };
+        let session = zenoh::open(zenoh_config(&settings).unwrap()).await.unwrap();
+        let (requests, _queue) = std::sync::mpsc::sync_channel(1);
+        let (_latest, latest) = watch::channel(Arc::new(TickFrame::default()));
+        let shared = Shared {
+            session: session.clone(),
+            keys: Keys::new("wheelhouse").unwrap(),
+            requests,
+            latest,
+            runtime: tokio::runtime::Handle::current(),
+        };
+        let mut publishing = Publishing::new(shared, Duration::ZERO);
+        let ids = ["a", "b", "c"];
+        for tick in 0..3 {
+            publishing.publish(&frame(tick, &ids)).await;
+            assert_eq!(publishing.ships.len(), tick as usize + 1);
+            assert_eq!(alive(&session).await, tick as usize + 1);
+        }
+        publishing.publish(&frame(3, &ids)).await;
+        assert_eq!(publishing.ships.len(), 3);
+        let mut removal = frame(4, &["a", "c"]);
+        removal.removed.push("b".into());
+        publishing.publish(&removal).await;
+        assert_eq!(publishing.ships.len(), 2);
+        assert_eq!(alive(&session).await, 2);
+        session.close().await.unwrap();
     }
 }

@@ -8,7 +8,7 @@ use tokio::sync::{mpsc, oneshot, watch};
 use super::config::zenoh_config;
 use super::handle::ZenohHandle;
 use super::keys::Keys;
-use super::publish::Publishing;
+use super::publish::{Publishing, DECLARE_BUDGET};
 use super::ship::Shared;
 use super::sink::ZenohSink;
 use super::ZenohSettings;
@@ -47,7 +47,7 @@ pub async fn start(
     };
     let (frames, queue) = mpsc::channel(FRAME_QUEUE);
     let (shutdown, stop) = oneshot::channel();
-    let publishing = tokio::spawn(Publishing::new(shared).run(queue, stop));
+    let publishing = tokio::spawn(Publishing::new(shared, DECLARE_BUDGET).run(queue, stop));
     let handle = ZenohHandle::new(
         session,
         settings.listen.clone(),
