@@ -26,6 +26,7 @@ pub mod integrator;
 pub mod kinematics;
 pub mod model;
 pub mod paper;
+pub mod propeller;
 pub mod spec;
 pub mod standard;
 pub mod state;

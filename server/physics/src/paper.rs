@@ -27,6 +27,7 @@
 //! the ship file's `[low_speed]` table.
 
 use super::kinematics::{clamp_abs, saturated_ratio, yaw_rate_split, Helm, Motion};
+use super::propeller::Propeller;
 use super::spec::{GammaRule, LowSpeed, PaperCoefficients, Particulars, SlipForm};
 
 /// The paper's model with every dimensional constant precomputed.
@@ -44,13 +45,9 @@ pub struct PaperModel {
     surge_mass: f64,
     sway_mass: f64,
     rho: f64,
-    /// 1/D_P and 1/D_P², multiplied where the formulas divide.
-    inv_diameter: f64,
-    inv_diameter2: f64,
     /// w_R0 / w_P0 of w_R = w_R0 w_P / w_P0.
     rudder_wake_ratio: f64,
-    /// ρ(1−t)D⁴.
-    thrust_scale: f64,
+    propeller: Propeller,
     /// ½ρA_R f_α.
     rudder_scale: f64,
     /// η = D_P / h_R.
@@ -60,7 +57,6 @@ pub struct PaperModel {
     max_drift_rad: f64,
     max_yaw_rate: f64,
     crossflow_cd: f64,
-    astern_thrust_ratio: f64,
     reversed_flow_factor: f64,
 }
 
@@ -98,17 +94,14 @@ impl PaperModel {
             surge_mass,
             sway_mass,
             rho,
-            inv_diameter: 1.0 / dp,
-            inv_diameter2: 1.0 / (dp * dp),
             rudder_wake_ratio: c.w_r0 / c.w_p0,
-            thrust_scale: rho * (1.0 - c.t) * dp * dp * dp * dp,
+            propeller: Propeller::new([c.c1, c.c2, c.c3], rho, c.t, dp, low.astern_thrust_ratio),
             rudder_scale: 0.5 * rho * p.rudder_area_m2 * f_alpha,
             eta: dp / p.rudder_height_m,
             wake_arg_max: c.tau / (2.0 * c.c_p.abs()),
             max_drift_rad: low.max_polynomial_drift_deg.to_radians(),
             max_yaw_rate: low.max_polynomial_yaw_rate,
             crossflow_cd: low.crossflow_drag_coefficient,
-            astern_thrust_ratio: low.astern_thrust_ratio,
             reversed_flow_factor: low.reversed_flow_rudder_factor,
         }
     }
@@ -226,30 +219,11 @@ impl PaperModel {
         (1.0 - c.w_p0) + c.tau * z.abs() + c.c_p * z * z
     }
 
-    /// X_P, eqs. 4–5, for the axial inflow u_p = u(1−w_P) and revolutions n.
-    ///
-    /// Ahead (n ≥ 0, u_p ≥ 0): ρ(1−t)D⁴n²K_T(J) multiplied out,
-    /// ρ(1−t)(C₁n²D⁴ + C₂nu_pD³ + C₃u_p²D²), finite at n = 0 where only the drag of the
-    /// idle propeller C₃u_p²D² remains. Going astern with n ≥ 0, J is clipped at 0.
-    /// Reversed revolutions (n < 0): astern bollard thrust −c_a K_T(0) n² (mmg-notes §4.4),
-    /// plus the same idle-propeller drag so that the thrust is continuous through n = 0.
+    /// X_P, eqs. 4–5, for the axial inflow u_p = u(1−w_P) and revolutions n, with
+    /// K_T = C₁ + C₂J + C₃J² (see [`Propeller::thrust`] for every sign of n and u_p).
     #[inline]
     pub fn propeller_thrust(&self, u_p: f64, n: f64) -> f64 {
-        let c = &self.c;
-        let drag = if u_p > 0.0 {
-            c.c3 * u_p * u_p * self.inv_diameter2
-        } else {
-            0.0
-        };
-        if n >= 0.0 {
-            if u_p >= 0.0 {
-                self.thrust_scale * (c.c1 * n * n + c.c2 * n * u_p * self.inv_diameter + drag)
-            } else {
-                self.thrust_scale * c.c1 * n * n
-            }
-        } else {
-            self.thrust_scale * (-self.astern_thrust_ratio * c.c1 * n * n + drag)
-        }
+        self.propeller.thrust(u_p, n)
     }
 
     /// Rudder forces, eqs. 6–9.

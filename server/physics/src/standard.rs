@@ -19,6 +19,7 @@
 
 use super::kinematics::{clamp_abs, saturated_ratio, yaw_rate_split, Helm, Motion};
 use super::paper::Forces;
+use super::propeller::Propeller;
 use super::spec::{LowSpeed, Particulars, StandardCoefficients};
 
 #[derive(Debug, Clone, PartialEq)]
@@ -26,8 +27,6 @@ pub struct StandardModel {
     c: StandardCoefficients,
     length: f64,
     diameter: f64,
-    inv_diameter: f64,
-    inv_diameter2: f64,
     half_rho_l_d: f64,
     half_rho_l2_d: f64,
     mass: f64,
@@ -37,13 +36,12 @@ pub struct StandardModel {
     x_g: f64,
     /// Inverse of the sway–yaw mass matrix [[m+m_y, x_G m], [x_G m, I_zG + x_G²m + J_z]].
     inv_sway_yaw: [[f64; 2]; 2],
-    thrust_scale: f64,
+    propeller: Propeller,
     rudder_scale: f64,
     eta: f64,
     max_drift_sin: f64,
     max_yaw_rate: f64,
     crossflow_cd: f64,
-    astern_thrust_ratio: f64,
     reversed_flow_factor: f64,
 }
 
@@ -68,8 +66,6 @@ impl StandardModel {
             c: c.clone(),
             length: l,
             diameter: dp,
-            inv_diameter: 1.0 / dp,
-            inv_diameter2: 1.0 / (dp * dp),
             half_rho_l_d: 0.5 * rho * l * d,
             half_rho_l2_d: 0.5 * rho * l * l * d,
             mass: m,
@@ -78,13 +74,18 @@ impl StandardModel {
             sway_mass,
             x_g,
             inv_sway_yaw: [[inv[(0, 0)], inv[(0, 1)]], [inv[(1, 0)], inv[(1, 1)]]],
-            thrust_scale: rho * (1.0 - c.t_p) * dp * dp * dp * dp,
+            propeller: Propeller::new(
+                [c.k_0, c.k_1, c.k_2],
+                rho,
+                c.t_p,
+                dp,
+                low.astern_thrust_ratio,
+            ),
             rudder_scale: 0.5 * rho * p.rudder_area_m2 * c.f_alpha,
             eta: dp / p.rudder_height_m,
             max_drift_sin: libm::sin(low.max_polynomial_drift_deg.to_radians()),
             max_yaw_rate: low.max_polynomial_yaw_rate,
             crossflow_cd: low.crossflow_drag_coefficient,
-            astern_thrust_ratio: low.astern_thrust_ratio,
             reversed_flow_factor: low.reversed_flow_rudder_factor,
         }
     }
@@ -210,25 +211,10 @@ impl StandardModel {
         (1.0 - c.w_p0) * (1.0 + (1.0 - libm::exp(-c.c_1 * beta_p.abs())) * (c_2 - 1.0))
     }
 
-    /// X_P with K_T multiplied out (finite at n = 0); reversed revolutions and astern
-    /// running as for the paper's model (see [`super::paper::PaperModel::propeller_thrust`]).
+    /// X_P = (1−t_P)ρn²D⁴K_T(J_P) (see [`Propeller::thrust`] for every sign of n and u_p).
     #[inline]
     pub fn propeller_thrust(&self, u_p: f64, n: f64) -> f64 {
-        let c = &self.c;
-        let drag = if u_p > 0.0 {
-            c.k_2 * u_p * u_p * self.inv_diameter2
-        } else {
-            0.0
-        };
-        if n >= 0.0 {
-            if u_p >= 0.0 {
-                self.thrust_scale * (c.k_0 * n * n + c.k_1 * n * u_p * self.inv_diameter + drag)
-            } else {
-                self.thrust_scale * c.k_0 * n * n
-            }
-        } else {
-            self.thrust_scale * (-self.astern_thrust_ratio * c.k_0 * n * n + drag)
-        }
+        self.propeller.thrust(u_p, n)
     }
 
     fn rudder(&self, m: &Motion, helm: &Helm, n: f64, u_p: f64) -> Forces {
