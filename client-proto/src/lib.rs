@@ -7,6 +7,12 @@
 
 use serde::{Deserialize, Serialize};
 
+mod training;
+pub use training::{
+    Approach, AutopilotStatus, FirstSide, HelmCommand, ManoeuvreSpec, ManoeuvreState,
+    ManoeuvreStatus, PlaceShip, SimStatus, SimUpdate,
+};
+
 /// Longest ship id accepted; ids become Zenoh key chunks and MCAP topic names.
 pub const MAX_SHIP_ID_LEN: usize = 64;
 
@@ -98,6 +104,7 @@ pub struct HelmAck {
 pub enum OrderSource {
     Http,
     Zenoh,
+    /// Given by the session itself: the scenario, or a scripted manoeuvre's runner.
     Scenario,
 }
 

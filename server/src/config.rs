@@ -12,6 +12,7 @@ use anyhow::Context as _;
 use client_proto::CreateShip;
 use serde::Deserialize;
 
+use crate::access::AccessSettings;
 use crate::foxglove_live::FoxgloveSettings;
 use crate::physics::equilibrium::steady_surge_speed;
 use crate::recorder::RecorderSettings;
@@ -47,6 +48,9 @@ pub struct ServerConfig {
     /// recording attaches it as the scenario.
     #[serde(skip)]
     pub source: Option<PathBuf>,
+    /// Tokens and roles (`[[access.tokens]]`); none: everything open.
+    #[serde(default)]
+    pub access: AccessSettings,
     /// The ships of the first tick.
     #[serde(default = "default_fleet")]
     pub ships: Vec<InitialShip>,
@@ -86,6 +90,9 @@ pub struct InitialShip {
     /// Start at the model's approach revolutions and the steady speed they give.
     #[serde(default)]
     pub approach: bool,
+    /// The bridge (an `access.tokens` name) whose helm this ship is.
+    #[serde(default)]
+    pub owner: Option<String>,
 }
 
 impl InitialShip {
@@ -199,6 +206,21 @@ impl ServerConfig {
         ShipRegistry::with_dir(&dir).context("ships_dir")
     }
 
+    /// (ship id, bridge) of every initial ship with an owner.
+    pub fn owners(&self) -> anyhow::Result<Vec<(String, String)>> {
+        self.ships
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| s.owner.as_ref().map(|o| (i, s, o)))
+            .map(|(i, s, owner)| match &s.id {
+                Some(id) => Ok((id.clone(), owner.clone())),
+                None => Err(anyhow::anyhow!(
+                    "ships[{i}].owner: a ship with an owner needs an id"
+                )),
+            })
+            .collect()
+    }
+
     /// The create requests of the initial fleet.
     pub fn initial_ships(&self, registry: &ShipRegistry) -> anyhow::Result<Vec<CreateShip>> {
         self.ships
@@ -220,6 +242,7 @@ impl ServerConfig {
         if self.http.body_limit_bytes == 0 {
             anyhow::bail!("http.body_limit_bytes: must be at least 1");
         }
+        crate::access::Access::new(&self.access, &self.owners()?)?;
         let registry = self.registry()?;
         let initial = self.initial_ships(&registry)?;
         crate::sim::Simulation::new(&self.session, std::sync::Arc::new(registry), &initial)?;

@@ -13,6 +13,7 @@
 //! - [`config`], [`server`]: the server's configuration and its assembly.
 //! - [`cli`]: the command line.
 
+pub mod access;
 pub mod cli;
 pub mod config;
 pub mod foxglove_live;
@@ -24,6 +25,7 @@ pub use wheelhouse_physics as physics;
 pub mod recorder;
 pub mod replay;
 pub mod report;
+pub mod scenario;
 pub mod server;
 pub mod ships;
 pub mod sim;

@@ -37,6 +37,10 @@ pub struct RunningServer {
     pub recording: Option<PathBuf>,
     /// The live Foxglove WebSocket server's port; `None` when it is off.
     pub foxglove_port: Option<u16>,
+    /// Tokens generated at start (name, token), to be shown once; and whether no
+    /// tokens are configured at all (everything open).
+    pub generated_tokens: Vec<(String, String)>,
+    pub access_open: bool,
     requests: Requests,
     latest: watch::Receiver<Arc<TickFrame>>,
     sim: SimHandle,
@@ -51,6 +55,13 @@ pub struct RunningServer {
 pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
     let registry = Arc::new(config.registry()?);
     let initial = config.initial_ships(&registry)?;
+    let (access, generated_tokens) =
+        crate::access::Access::new(&config.access, &config.owners()?).context("access")?;
+    let access = Arc::new(access);
+    let access_open = access.is_open();
+    if access_open {
+        tracing::warn!("no access tokens configured: every client may do everything");
+    }
     let sim = Simulation::new(&config.session, registry.clone(), &initial)?;
     let schedule = sim.schedule();
 
@@ -147,6 +158,7 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
         schedule.period(),
         config.http.body_limit_bytes,
     );
+    api.access = access;
     api.status
         .push(("recording", recorder_status(recorder.clone())));
     let zenoh_info = serde_json::json!({
@@ -180,6 +192,8 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
         recorder,
         live,
         foxglove_port,
+        generated_tokens,
+        access_open,
     })
 }
 

@@ -337,6 +337,7 @@ async fn bad_requests_get_their_status_and_change_nothing() {
         speed_mps: None,
         rps: None,
         approach: false,
+        owner: None,
     }];
     let api = Api::start(config).await;
     let before: Vec<ShipState> = api.ships().await.into_iter().map(still).collect();
@@ -728,20 +729,35 @@ async fn the_openapi_document_covers_every_route() {
 
     // Every documented operation is really served (DELETE last: it removes the ship).
     api.create(json!({"id": "doc", "model": "kvlcc2"})).await;
+    // A manoeuvre for the manoeuvre paths ({mid} = m1).
+    let manoeuvre = r#"{"kind": "turning", "rudder_deg": 35, "approach": "current"}"#;
+    let (status, _, _) = api
+        .send(
+            Method::POST,
+            "/api/v1/ships/doc/manoeuvres",
+            Some(manoeuvre),
+            None,
+        )
+        .await;
+    assert_eq!(status, StatusCode::CREATED);
     let mut ops = documented.clone();
     ops.sort_by_key(|(m, _)| m == "DELETE");
     for (method, path) in ops {
-        let path = path.replace("{id}", "doc");
+        let path = path.replace("{id}", "doc").replace("{mid}", "m1");
         let body = match path.as_str() {
             "/api/v1/ships" => Some(r#"{"model":"kvlcc2"}"#),
             p if p.ends_with("/helm") => Some(r#"{"rudder_deg": 1}"#),
+            p if p.ends_with("/manoeuvres") => Some(manoeuvre),
+            "/api/v1/ships/doc" if method == "PUT" => Some(r#"{"heading_deg": 10}"#),
+            "/api/v1/sim" if method == "PUT" => Some(r#"{"time_scale": 1}"#),
             "/api/v1/environment" if method == "PUT" => Some("{}"),
             _ => None,
         };
         let (status, _, v) = api.send(method.parse().unwrap(), &path, body, None).await;
         assert!(status.is_success(), "{method} {path}: {status} {v}");
-        let declared = &doc["paths"][path.replace("doc", "{id}").as_str()]
-            [method.to_lowercase().as_str()]["responses"][status.as_str()];
+        let doc_path = path.replace("doc", "{id}").replace("m1", "{mid}");
+        let declared = &doc["paths"][doc_path.as_str()][method.to_lowercase().as_str()]
+            ["responses"][status.as_str()];
         assert!(
             declared.is_object(),
             "{method} {path}: {status} is not documented"

@@ -18,6 +18,10 @@ pub struct ServeArgs {
     /// Configuration file (TOML); default: the embedded config/default.toml.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
+    /// Training scenario (config/scenarios/*.toml): its origin, tick rate, fleet and
+    /// tokens replace the configuration's.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
     /// HTTP listen address, e.g. 127.0.0.1:8080 (port 0: any free port).
     #[arg(long, value_name = "ADDR")]
     pub http: Option<SocketAddr>,
@@ -46,6 +50,11 @@ impl ServeArgs {
     /// The configuration these arguments select, overrides applied and checked.
     pub fn config(&self) -> anyhow::Result<ServerConfig> {
         let mut config = config::load(self.config.as_deref())?;
+        if let Some(path) = &self.scenario {
+            crate::scenario::Scenario::load(path)
+                .context("--scenario")?
+                .apply(&mut config);
+        }
         if let Some(http) = self.http {
             config.http.listen = http;
         }
@@ -111,6 +120,12 @@ async fn serve(config: ServerConfig) -> anyhow::Result<()> {
     match server.recording_path() {
         Some(path) => println!("  recording: {}", path.display()),
         None => println!("  recording: off"),
+    }
+    if server.access_open {
+        println!("  access:    open (no tokens configured: every client may do everything)");
+    }
+    for (name, token) in &server.generated_tokens {
+        println!("  token:     {name} = {token}   (generated; shown only now)");
     }
     println!("Ctrl-C stops the server.");
     wait_for_signal().await?;

@@ -7,9 +7,11 @@
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::State;
+use axum::http::HeaderMap;
 use axum::Json;
 use serde::Serialize;
 
+use super::auth::principal;
 use super::error::body_bytes;
 use super::ships::ask;
 use super::ApiState;
@@ -26,18 +28,24 @@ pub struct EnvironmentReply {
     pub tick: u64,
 }
 
-pub async fn get(State(api): State<ApiState>) -> Json<EnvironmentReply> {
+pub async fn get(
+    State(api): State<ApiState>,
+    headers: HeaderMap,
+) -> Result<Json<EnvironmentReply>, ApiError> {
+    principal(&api, &headers)?;
     let frame = api.latest.borrow().clone();
-    Json(EnvironmentReply {
+    Ok(Json(EnvironmentReply {
         environment: (*frame.environment).clone(),
         tick: frame.tick,
-    })
+    }))
 }
 
 pub async fn put(
     State(api): State<ApiState>,
+    headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Json<EnvironmentReply>, ApiError> {
+    principal(&api, &headers)?.may_instruct()?;
     let spec: EnvironmentSpec = decode_json(&body_bytes(body, api.body_limit)?)?;
     let tick = ask(&api, |reply| Request::SetEnvironment {
         spec: spec.clone(),

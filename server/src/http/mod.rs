@@ -6,10 +6,13 @@
 //! decoded as JSON whatever their `Content-Type`, so `curl -d '{...}'` works, and every
 //! error, the framework's own included, is the shared JSON error body.
 
+mod auth;
 mod environment;
 mod error;
 mod info;
+mod manoeuvres;
 mod ships;
+mod sim;
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -20,6 +23,7 @@ use axum::Router;
 use client_proto::ModelInfo;
 use tokio::sync::watch;
 
+use crate::access::Access;
 use crate::ships::ShipRegistry;
 use crate::sim::messages::{Requests, TickFrame};
 use crate::sim::SimStats;
@@ -43,6 +47,8 @@ pub struct ApiState {
     pub body_limit: usize,
     /// Extra entries of `/health`, by key.
     pub status: Vec<(&'static str, StatusFn)>,
+    /// The token table (open: everything allowed).
+    pub access: Arc<Access>,
 }
 
 impl ApiState {
@@ -65,6 +71,7 @@ impl ApiState {
             tick_period,
             body_limit,
             status: Vec::new(),
+            access: Arc::new(Access::default()),
         }
     }
 }
@@ -78,8 +85,26 @@ pub fn routes() -> Vec<(&'static str, &'static str, MethodRouter<ApiState>)> {
         ("GET", "/api/v1/ships", get(ships::list)),
         ("POST", "/api/v1/ships", post(ships::create)),
         ("GET", "/api/v1/ships/{id}", get(ships::get_one)),
+        ("PUT", "/api/v1/ships/{id}", put(ships::place)),
         ("DELETE", "/api/v1/ships/{id}", delete(ships::remove)),
         ("POST", "/api/v1/ships/{id}/helm", post(ships::helm)),
+        (
+            "POST",
+            "/api/v1/ships/{id}/manoeuvres",
+            post(manoeuvres::start),
+        ),
+        (
+            "GET",
+            "/api/v1/ships/{id}/manoeuvres/{mid}",
+            get(manoeuvres::get_one),
+        ),
+        (
+            "DELETE",
+            "/api/v1/ships/{id}/manoeuvres/{mid}",
+            delete(manoeuvres::cancel),
+        ),
+        ("GET", "/api/v1/sim", get(sim::get)),
+        ("PUT", "/api/v1/sim", put(sim::put)),
         ("GET", "/api/v1/environment", get(environment::get)),
         ("PUT", "/api/v1/environment", put(environment::put)),
         ("GET", "/api/v1/openapi.json", get(info::openapi)),

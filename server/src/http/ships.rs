@@ -3,7 +3,9 @@
 //! A write is answered by the tick loop at once but takes effect at the next tick, so
 //! create and delete wait (a tick at most) until the latest frame shows the change before
 //! replying: a client that has its 201 or 204 finds the ship there, or gone, on its next
-//! GET. A helm order is acknowledged at once with the tick at which it applies.
+//! GET (at once while the session is paused: nothing is published then). A helm order
+//! is acknowledged at once with the tick at which it applies. The instructor places a
+//! ship with PUT; reads carry each ship's autopilot state.
 
 use std::future::Future;
 use std::sync::Arc;
@@ -11,37 +13,100 @@ use std::sync::Arc;
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
 use axum::extract::{Path, State};
-use axum::http::{header, StatusCode};
+use axum::http::{header, HeaderMap, StatusCode};
 use axum::response::IntoResponse;
 use axum::Json;
-use client_proto::{CreateShip, HelmAck, HelmOrder, OrderSource, ShipState};
+use client_proto::{
+    AutopilotStatus, CreateShip, HelmAck, HelmCommand, HelmOrder, OrderSource, PlaceShip, ShipState,
+};
+use serde::Serialize;
 use tokio::sync::oneshot;
 
+use super::auth::principal;
 use super::error::body_bytes;
 use super::ApiState;
 use crate::sim::decode::decode_json;
 use crate::sim::messages::{submit, ApiError, Request, TickFrame};
 
-pub async fn list(State(api): State<ApiState>) -> Json<Vec<ShipState>> {
+/// A ship's state as the HTTP API shows it: the state message plus its autopilot.
+#[derive(Debug, Serialize)]
+pub struct ShipView {
+    #[serde(flatten)]
+    pub state: ShipState,
+    pub autopilot: AutopilotStatus,
+}
+
+fn view(frame: &TickFrame, state: &ShipState) -> ShipView {
+    let autopilot = frame
+        .autopilots
+        .iter()
+        .find(|(id, _)| *id == state.id)
+        .map(|(_, a)| *a)
+        .unwrap_or_default();
+    ShipView {
+        state: state.clone(),
+        autopilot,
+    }
+}
+
+pub async fn list(
+    State(api): State<ApiState>,
+    headers: HeaderMap,
+) -> Result<Json<Vec<ShipView>>, ApiError> {
+    principal(&api, &headers)?;
     let frame = api.latest.borrow().clone();
-    Json(frame.states.clone())
+    Ok(Json(frame.states.iter().map(|s| view(&frame, s)).collect()))
 }
 
 pub async fn get_one(
     State(api): State<ApiState>,
     Path(id): Path<String>,
-) -> Result<Json<ShipState>, ApiError> {
+    headers: HeaderMap,
+) -> Result<Json<ShipView>, ApiError> {
+    principal(&api, &headers)?;
     let frame = api.latest.borrow().clone();
     find(&frame, &id)
-        .cloned()
-        .map(Json)
+        .map(|s| Json(view(&frame, s)))
         .ok_or_else(|| ApiError::new(404, "unknown_ship", format!("no ship with id {id:?}"), None))
+}
+
+/// `PUT /api/v1/ships/{id}`: the instructor places, turns or re-speeds a ship; the
+/// reply is its state from the tick that shows the change.
+pub async fn place(
+    State(api): State<ApiState>,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json<serde_json::Value>, ApiError> {
+    let who = principal(&api, &headers)?;
+    who.may_instruct()?;
+    let place: PlaceShip = decode_json(&body_bytes(body, api.body_limit)?)?;
+    let target = id.clone();
+    let tick = ask(&api, |reply| Request::PlaceShip {
+        id: target,
+        place,
+        author: who.name,
+        reply,
+    })
+    .await?;
+    let shown = wait_for_frame(&api, |f| f.tick >= tick).await;
+    let state = shown
+        .as_deref()
+        .and_then(|f| find(f, &id).map(|s| view(f, s)));
+    Ok(Json(serde_json::json!({
+        "id": id,
+        "applied_tick": tick,
+        "place": place,
+        "state": state,
+    })))
 }
 
 pub async fn create(
     State(api): State<ApiState>,
+    headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<impl IntoResponse, ApiError> {
+    principal(&api, &headers)?.may_instruct()?;
     let req: CreateShip = decode_json(&body_bytes(body, api.body_limit)?)?;
     let state = ask(&api, |reply| Request::CreateShip { req, reply }).await?;
     let shown = wait_for_frame(&api, |f| f.tick >= state.tick).await;
@@ -60,7 +125,9 @@ pub async fn create(
 pub async fn remove(
     State(api): State<ApiState>,
     Path(id): Path<String>,
+    headers: HeaderMap,
 ) -> Result<StatusCode, ApiError> {
+    principal(&api, &headers)?.may_instruct()?;
     let target = id.clone();
     ask(&api, |reply| Request::RemoveShip { id: target, reply }).await?;
     // Absent from the latest frame means removed: the id cannot be reused before the
@@ -72,17 +139,62 @@ pub async fn remove(
 pub async fn helm(
     State(api): State<ApiState>,
     Path(id): Path<String>,
+    headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
-) -> Result<(StatusCode, Json<HelmAck>), ApiError> {
-    let order: HelmOrder = decode_json(&body_bytes(body, api.body_limit)?)?;
-    let ack = ask(&api, |reply| Request::Helm {
-        id,
-        order,
-        source: OrderSource::Http,
-        reply: Some(reply),
-    })
-    .await?;
+) -> Result<(StatusCode, Json<serde_json::Value>), ApiError> {
+    principal(&api, &headers)?.may_steer(&id)?;
+    let command: HelmCommand = decode_json(&body_bytes(body, api.body_limit)?)?;
+    let ack = submit_helm(&api, id, command, OrderSource::Http).await?;
     Ok((StatusCode::ACCEPTED, Json(ack)))
+}
+
+/// A helm command as the tick loop takes it: a plain order, or the autopilot. The reply
+/// is the `HelmAck` (with `order.heading_deg` for the autopilot).
+pub async fn submit_helm(
+    api: &ApiState,
+    id: String,
+    command: HelmCommand,
+    source: OrderSource,
+) -> Result<serde_json::Value, ApiError> {
+    let ack: HelmAck = match command.heading_deg {
+        Some(heading_deg) => {
+            if command.rudder_deg.is_some() {
+                return Err(ApiError::new(
+                    422,
+                    "invalid_field",
+                    "`rudder_deg` and `heading_deg` exclude each other: a rudder order \
+                     disengages the autopilot",
+                    Some("rudder_deg"),
+                ));
+            }
+            ask(api, |reply| Request::Autopilot {
+                id,
+                heading_deg,
+                rps: command.rps,
+                source,
+                reply: Some(reply),
+            })
+            .await?
+        }
+        None => {
+            let order = HelmOrder {
+                rudder_deg: command.rudder_deg,
+                rps: command.rps,
+            };
+            ask(api, |reply| Request::Helm {
+                id,
+                order,
+                source,
+                reply: Some(reply),
+            })
+            .await?
+        }
+    };
+    let mut json = serde_json::to_value(&ack).expect("acks serialise");
+    if let Some(h) = command.heading_deg {
+        json["order"]["heading_deg"] = serde_json::json!(h);
+    }
+    Ok(json)
 }
 
 fn find<'a>(frame: &'a TickFrame, id: &str) -> Option<&'a ShipState> {
@@ -128,8 +240,13 @@ fn wait_for_frame(
     ready: impl Fn(&TickFrame) -> bool,
 ) -> impl Future<Output = Option<Arc<TickFrame>>> {
     let mut latest = api.latest.clone();
+    // No frame comes while the session is paused.
+    let paused = api.stats.paused();
     let patience = api.tick_period * 5 + std::time::Duration::from_secs(1);
     async move {
+        if paused {
+            return None;
+        }
         let wait = latest.wait_for(|f| ready(f));
         match tokio::time::timeout(patience, wait).await {
             Ok(Ok(frame)) => Some(frame.clone()),

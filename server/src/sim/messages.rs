@@ -8,8 +8,9 @@
 use std::sync::Arc;
 
 use client_proto::{
-    CreateShip, ErrorBody, HelmAck, HelmOrder, HelmRecord, OrderSource, SessionEvent, ShipEvent,
-    ShipState,
+    AutopilotStatus, CreateShip, ErrorBody, HelmAck, HelmOrder, HelmRecord, ManoeuvreSpec,
+    ManoeuvreStatus, OrderSource, PlaceShip, SessionEvent, ShipEvent, ShipState, SimStatus,
+    SimUpdate,
 };
 use tokio::sync::oneshot;
 use wheelhouse_physics::EnvironmentSpec;
@@ -58,6 +59,44 @@ pub enum Request {
         source: OrderSource,
         reply: Option<Reply<u64>>,
     },
+    /// The session clock: `update` `None` reads it; otherwise pause, resume, time scale or
+    /// tick rate, in force from the next tick, answered with the new clock.
+    Sim {
+        update: Option<SimUpdate>,
+        author: String,
+        reply: Reply<SimStatus>,
+    },
+    /// The instructor places, turns or re-speeds a ship at the next tick; the reply is
+    /// that tick.
+    PlaceShip {
+        id: String,
+        place: PlaceShip,
+        author: String,
+        reply: Reply<u64>,
+    },
+    /// Engages the heading-hold autopilot on `heading_deg` (with a revolutions order if
+    /// `rps` is set) at the next tick.
+    Autopilot {
+        id: String,
+        heading_deg: f64,
+        rps: Option<f64>,
+        source: OrderSource,
+        reply: Option<Reply<HelmAck>>,
+    },
+    /// Starts a scripted manoeuvre on a ship at the next tick.
+    StartManoeuvre {
+        id: String,
+        spec: ManoeuvreSpec,
+        author: String,
+        reply: Reply<ManoeuvreStatus>,
+    },
+    /// A manoeuvre's progress (`cancel`: cancels it first, if it is still running).
+    Manoeuvre {
+        id: String,
+        mid: String,
+        cancel: Option<String>,
+        reply: Reply<ManoeuvreStatus>,
+    },
 }
 
 /// Everything one tick produced, handed to every sink.
@@ -77,6 +116,8 @@ pub struct TickFrame {
     pub environment: Arc<EnvironmentSpec>,
     /// Whether this tick is the first with `environment` (frame 0, and every change).
     pub environment_changed: bool,
+    /// The autopilot of every ship that has one engaged, by ship id.
+    pub autopilots: Vec<(String, AutopilotStatus)>,
     /// Ships removed since the previous frame.
     pub removed: Vec<String>,
     /// Set on the last frame of a run: sinks finish their work and close.

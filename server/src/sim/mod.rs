@@ -8,8 +8,11 @@
 //! - [`schedule`], [`geo`], [`snapshot`]: tick arithmetic, positions, the state message.
 //! - [`replay`]: what is recorded so that a recording can be re-simulated exactly.
 
+pub mod autopilot;
+pub mod clock;
 pub mod decode;
 pub mod geo;
+pub mod manoeuvres;
 pub mod messages;
 pub mod replay;
 pub mod schedule;

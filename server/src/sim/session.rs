@@ -15,7 +15,12 @@ use client_proto::{
     ShipStatus,
 };
 
+mod training;
+
+use super::autopilot::Autopilot;
+use super::clock::SimClock;
 use super::geo::LocalTangentPlane;
+use super::manoeuvres::LiveManoeuvre;
 use super::messages::{ApiError, Request, TickFrame};
 use super::schedule::TickSchedule;
 use super::settings::{SessionSettings, SettingError};
@@ -66,6 +71,30 @@ enum Action {
         order: HelmOrder,
     },
     SetEnvironment(EnvironmentSpec),
+    /// The instructor places, turns or re-speeds a ship (`training`).
+    Place {
+        id: String,
+        place: client_proto::PlaceShip,
+        author: String,
+    },
+    /// The autopilot engaged on a heading, with an optional revolutions order.
+    Engage {
+        id: String,
+        heading_deg: f64,
+        rps: Option<f64>,
+    },
+    /// A scripted manoeuvre takes the ship over.
+    StartManoeuvre {
+        mid: String,
+    },
+}
+
+/// What steers a ship step by step inside the tick, instead of fixed orders.
+#[derive(Debug)]
+enum Pilot {
+    Autopilot(Autopilot),
+    /// The id of the running manoeuvre in `Session::manoeuvres`.
+    Manoeuvre(String),
 }
 
 /// The one authoritative state of every ship of the session.
@@ -99,6 +128,15 @@ pub struct Session {
     removed: Vec<String>,
     full_ahead_speed: HashMap<String, f64>,
     generated_ids: u64,
+    /// Pause, time scale, tick rate, and the steps done.
+    clock: SimClock,
+    /// Set when the clock changes, for the tick loop to take its new period.
+    clock_changed: bool,
+    /// Ships steered by an autopilot or a manoeuvre, by id.
+    pilots: BTreeMap<String, Pilot>,
+    /// Every manoeuvre of the session, running or finished, by its id.
+    manoeuvres: BTreeMap<String, LiveManoeuvre>,
+    generated_mids: u64,
 }
 
 impl Session {
@@ -130,6 +168,11 @@ impl Session {
             removed: Vec::new(),
             full_ahead_speed: HashMap::new(),
             generated_ids: 0,
+            clock: SimClock::new(&schedule, settings.tick_hz),
+            clock_changed: false,
+            pilots: BTreeMap::new(),
+            manoeuvres: BTreeMap::new(),
+            generated_mids: 0,
         })
     }
 
@@ -190,6 +233,7 @@ impl Session {
                     let _ = reply.send(result);
                 }
             }
+            other => self.handle_training(other),
         }
     }
 
@@ -273,7 +317,7 @@ impl Session {
             rps,
         };
         let tick = self.next_tick();
-        let sim_time_s = self.schedule.sim_time_s(tick);
+        let sim_time_s = self.next_sim_time_s();
         let env = self
             .env
             .at(self.env.wind_at(sim_time_s), state.x_m, state.y_m);
@@ -368,7 +412,7 @@ impl Session {
             error: result.as_ref().err().map(|e| e.body.error.clone()),
             received_tick,
             applied_tick: result.is_ok().then_some(applied_tick),
-            sim_time_s: self.schedule.sim_time_s(received_tick),
+            sim_time_s: self.clock.sim_time_s(),
             wall_time_unix_ms: unix_ms_now(),
         });
         match result {
@@ -434,7 +478,7 @@ impl Session {
             }
         }
         self.produced = Some(tick);
-        let sim_time_s = self.schedule.sim_time_s(tick);
+        let sim_time_s = self.clock.sim_time_s();
         TickFrame {
             tick,
             sim_time_s,
@@ -446,17 +490,21 @@ impl Session {
             session_events: std::mem::take(&mut self.session_events),
             environment: self.env_spec.clone(),
             environment_changed: std::mem::take(&mut self.env_changed),
+            autopilots: self.autopilot_statuses(),
             last,
         }
     }
 
     fn apply(&mut self, action: Action, tick: u64) {
         match action {
+            Action::Place { .. } | Action::Engage { .. } | Action::StartManoeuvre { .. } => {
+                self.apply_training(action, tick)
+            }
             Action::SetEnvironment(spec) => {
                 tracing::info!(tick, ?spec, "environment changed");
                 self.session_events.push(SessionEvent {
                     tick,
-                    sim_time_s: self.schedule.sim_time_s(tick),
+                    sim_time_s: self.next_sim_time_s(),
                     wall_time_unix_ms: unix_ms_now(),
                     author: "local".into(),
                     kind: "environment".into(),
@@ -472,7 +520,7 @@ impl Session {
                 state,
                 orders,
             } => {
-                let sim_time_s = self.schedule.sim_time_s(tick);
+                let sim_time_s = self.next_sim_time_s();
                 self.session_events.push(super::replay::created_event(
                     tick,
                     sim_time_s,
@@ -520,6 +568,7 @@ impl Session {
                 let Some(&i) = self.index.get(&id) else {
                     return;
                 };
+                self.helm_takes_over(&id, &order, tick);
                 let ship = &mut self.ships[i];
                 let controls = &mut self.fleet.controls[i];
                 if let Some(rudder_deg) = order.rudder_deg {
@@ -540,23 +589,33 @@ impl Session {
         let fresh: Vec<usize> = (0..self.ships.len())
             .filter(|&i| self.ships[i].fresh)
             .collect();
-        for &i in &fresh {
+        // Ships under a pilot are stepped one integrator step at a time by `training`.
+        let piloted: Vec<usize> = self
+            .pilots
+            .keys()
+            .filter_map(|id| self.index.get(id).copied())
+            .filter(|&i| !self.ships[i].fresh && !self.fleet.frozen[i])
+            .collect();
+        for &i in fresh.iter().chain(&piloted) {
             self.fleet.frozen[i] = true;
         }
-        // The tick advances sim time from the previous tick's to this one's.
-        let t0 = self.schedule.sim_time_s(tick.saturating_sub(1));
+        // The tick advances sim time from the previous tick's by its steps.
+        let t0 = self.clock.sim_time_s();
         let stats = step_fleet_in(
             &mut self.fleet,
             &self.env,
             t0,
-            self.schedule.dt_s(),
-            self.schedule.steps_per_tick(),
+            self.clock.dt_s(),
+            self.clock.steps_per_tick(),
             self.threads,
         );
-        for &i in &fresh {
+        for &i in fresh.iter().chain(&piloted) {
             self.fleet.frozen[i] = false;
         }
-        for i in stats.newly_frozen {
+        let mut newly_frozen = stats.newly_frozen;
+        newly_frozen.extend(self.step_piloted(&piloted, t0, tick));
+        self.clock.tick_done();
+        for i in newly_frozen {
             let id = &self.ships[i].id;
             tracing::warn!(ship = %id, tick, "non-finite physics state: ship frozen");
             self.events.push(ShipEvent {

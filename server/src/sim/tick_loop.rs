@@ -29,6 +29,9 @@ use crate::ships::ShipRegistry;
 /// many it stands for.
 const LOG_INTERVAL: Duration = Duration::from_secs(5);
 
+/// How often a paused loop looks up from its requests (for a stop).
+const PAUSED_POLL: Duration = Duration::from_millis(50);
+
 /// A session ready to run: its first frame is built and its channels exist, so that the
 /// transports can be started (with [`Simulation::requests`] and [`Simulation::latest`])
 /// before the clock starts with [`Simulation::spawn`].
@@ -99,6 +102,7 @@ impl Simulation {
     pub fn spawn(self, sinks: Vec<Box<dyn FrameSink>>) -> anyhow::Result<SimHandle> {
         let stats = Arc::new(SimStats {
             running: AtomicBool::new(true),
+            paused: AtomicBool::new(false),
             tick: AtomicU64::new(0),
             late_ticks: AtomicU64::new(0),
             requests: AtomicU64::new(0),
@@ -149,6 +153,7 @@ impl Simulation {
 #[derive(Debug)]
 pub struct SimStats {
     running: AtomicBool,
+    paused: AtomicBool,
     tick: AtomicU64,
     late_ticks: AtomicU64,
     requests: AtomicU64,
@@ -183,6 +188,11 @@ pub struct SinkSnapshot {
 }
 
 impl SimStats {
+    /// Whether the session is paused (no tick runs until it is resumed).
+    pub fn paused(&self) -> bool {
+        self.paused.load(Ordering::Relaxed)
+    }
+
     pub fn late_ticks(&self) -> u64 {
         self.late_ticks.load(Ordering::Relaxed)
     }
@@ -295,16 +305,37 @@ impl Drop for RunningFlag {
 impl TickLoop {
     fn run(mut self) -> Arc<TickFrame> {
         let _running = RunningFlag(self.stats.clone());
-        let schedule = *self.session.schedule();
         let first = self.latest.borrow().clone();
         self.offer(&first);
-        let start = Instant::now();
+        // Deadlines are offsets from an anchor (a tick and the instant it was produced),
+        // re-set whenever the instructor pauses, resumes or rescales the clock.
+        let mut period = self.session.clock().period();
+        let mut anchor = (Instant::now(), 0u64);
         loop {
+            let last = self.stop.load(Ordering::Acquire);
+            if self.session.clock().paused() && !last {
+                // Nothing is stepped while paused; requests are still answered.
+                self.serve_until(Instant::now() + PAUSED_POLL);
+                if self.session.take_clock_changed() {
+                    period = self.retime(&mut anchor);
+                }
+                continue;
+            }
             let tick = self.session.next_tick();
-            let deadline = schedule.deadline(start, tick);
+            let behind = u32::try_from(tick - anchor.1).unwrap_or(u32::MAX);
+            let deadline = anchor.0 + period.saturating_mul(behind);
             self.serve_until(deadline);
+            if self.session.take_clock_changed() {
+                period = self.retime(&mut anchor);
+                if !self.stop.load(Ordering::Acquire) {
+                    continue;
+                }
+            }
             let now = Instant::now();
-            if let Some(late) = schedule.lateness(deadline, now) {
+            let late = now
+                .checked_duration_since(deadline)
+                .filter(|late| *late > period / 10);
+            if let Some(late) = late {
                 self.stats.late_ticks.fetch_add(1, Ordering::Relaxed);
                 if let Some(count) = self.late_log.allow(now) {
                     tracing::warn!(
@@ -349,6 +380,14 @@ impl TickLoop {
                 Err(_) => break,
             }
         }
+    }
+
+    /// Takes the clock's new period: the next tick is due one period from now.
+    fn retime(&mut self, anchor: &mut (Instant, u64)) -> Duration {
+        let clock = self.session.clock();
+        self.stats.paused.store(clock.paused(), Ordering::Relaxed);
+        *anchor = (Instant::now(), self.session.next_tick().saturating_sub(1));
+        clock.period()
     }
 
     fn handle(&mut self, req: Request) {
