@@ -59,6 +59,16 @@ pub struct ShipState {
     pub cog_deg: f64,
     /// Drift angle β = atan2(−v, u): positive when the ship moves to port of its heading.
     pub drift_deg: f64,
+    /// Speed through the water in knots (differs from `sog_kn` in a current).
+    #[serde(default)]
+    pub stw_kn: f64,
+    /// The wind the ship feels: the true wind less its velocity over the ground.
+    #[serde(default)]
+    pub apparent_wind_speed_mps: f64,
+    /// Where the apparent wind comes from, relative to the bow, degrees in (−180, 180]:
+    /// 0 ahead, 90 from starboard, −90 from port.
+    #[serde(default)]
+    pub apparent_wind_angle_deg: f64,
     pub rudder_deg: f64,
     pub rudder_order_deg: f64,
     pub rps: f64,

@@ -305,5 +305,46 @@ async fn the_instructor_sets_the_environment_over_http() {
         .await
         .unwrap();
     assert_eq!(got["current_speed_mps"], 2.0);
+
+    // A wind from the east on the drifting ship: it feels the wind plus its own drift
+    // toward it, 12 m/s from starboard (it heads north).
+    let resp = client
+        .put(format!("{base}/api/v1/environment"))
+        .body(
+            json!({"current_speed_mps": 2.0, "current_toward_deg": 90.0,
+                   "wind_speed_mps": 10.0, "wind_from_deg": 90.0})
+            .to_string(),
+        )
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(resp.status(), 200);
+    let from_tick = resp.json::<Value>().await.unwrap()["tick"]
+        .as_u64()
+        .unwrap();
+    loop {
+        let s: Value = client
+            .get(format!("{base}/api/v1/ships/drifter"))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        if s["tick"].as_u64().unwrap() >= from_tick {
+            let speed = s["apparent_wind_speed_mps"].as_f64().unwrap();
+            let angle = s["apparent_wind_angle_deg"].as_f64().unwrap();
+            assert!(
+                (speed - 12.0).abs() < 0.1 && (angle - 90.0).abs() < 1.0,
+                "{s}"
+            );
+            break;
+        }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "no tick after the change"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
     server.shutdown().await.unwrap();
 }

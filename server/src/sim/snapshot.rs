@@ -54,6 +54,18 @@ pub fn ship_state(
         wrap_360(ground_east.atan2(ground_north).to_degrees())
     };
     let (lat_deg, lon_deg) = plane.to_geodetic(s.x_m, s.y_m);
+    // The apparent wind: the true wind less the ship's ground velocity, in body axes.
+    let air_n = env.wind_north_mps - ground_north;
+    let air_e = env.wind_east_mps - ground_east;
+    let air_x = air_n * cos_psi + air_e * sin_psi;
+    let air_y = -air_n * sin_psi + air_e * cos_psi;
+    let apparent_speed = air_x.hypot(air_y);
+    let apparent = if apparent_speed < COURSE_MIN_SPEED_MPS {
+        (0.0, 0.0)
+    } else {
+        // The air moving aft comes from ahead; moving to port, from starboard.
+        (apparent_speed, (-air_y).atan2(-air_x).to_degrees() + 0.0)
+    };
     ShipState {
         id: stamp.id.to_owned(),
         model: stamp.model.to_owned(),
@@ -74,6 +86,9 @@ pub fn ship_state(
         cog_deg,
         // + 0.0 turns the −0 of a ship with no sway into a plain 0 on the wire.
         drift_deg: kinematics::drift_angle(s.u_mps, s.v_mps).to_degrees() + 0.0,
+        stw_kn: s.speed_mps() / MPS_PER_KNOT,
+        apparent_wind_speed_mps: apparent.0,
+        apparent_wind_angle_deg: apparent.1,
         rudder_deg: s.rudder_rad.to_degrees(),
         rudder_order_deg: orders.rudder_deg,
         rps: s.rps,
@@ -150,6 +165,7 @@ mod tests {
         let m = ship_state(stamp(), &s, &Orders::default(), &Environment::CALM, &plane);
         assert!(close(m.cog_deg, 200.0));
         assert_eq!(m.sog_kn, 0.0);
+        assert_eq!(m.apparent_wind_speed_mps, 0.0);
         assert_eq!(m.drift_deg.to_bits(), 0.0f64.to_bits());
     }
 }
