@@ -348,3 +348,107 @@ async fn the_instructor_sets_the_environment_over_http() {
     }
     server.shutdown().await.unwrap();
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_environment_is_set_and_read_over_zenoh_too() {
+    let endpoint = format!(
+        "tcp/127.0.0.1:{}",
+        std::net::TcpListener::bind("127.0.0.1:0")
+            .unwrap()
+            .local_addr()
+            .unwrap()
+            .port()
+    );
+    let mut config = ServerConfig::default();
+    config.http.listen = "127.0.0.1:0".parse().unwrap();
+    config.zenoh.listen = vec![endpoint.clone()];
+    config.recording.enabled = false;
+    config.ships = Vec::new();
+    let server = server::start(config).await.unwrap();
+    let base = format!("http://{}", server.http_addr);
+    let client = zenoh::open(
+        wheelhouse::zenoh_io::zenoh_config(&wheelhouse::zenoh_io::ZenohSettings {
+            mode: "client".into(),
+            listen: vec![],
+            connect: vec![endpoint],
+            ..Default::default()
+        })
+        .unwrap(),
+    )
+    .await
+    .unwrap();
+    // Acknowledged: a get with the new environment as payload.
+    let replies = client
+        .get("wheelhouse/environment")
+        .payload(json!({"wind_speed_mps": 8.0, "wind_from_deg": 45.0}).to_string())
+        .timeout(Duration::from_secs(10))
+        .await
+        .unwrap();
+    let reply = replies.recv_async().await.expect("a reply");
+    let ack: Value = serde_json::from_slice(&reply.result().unwrap().payload().to_bytes()).unwrap();
+    assert_eq!(ack["wind_speed_mps"], 8.0);
+    assert!(ack["tick"].is_u64());
+    // A bad one: the HTTP error body, naming the field.
+    let replies = client
+        .get("wheelhouse/environment")
+        .payload(r#"{"wind_from_deg": 400}"#)
+        .timeout(Duration::from_secs(10))
+        .await
+        .unwrap();
+    let reply = replies.recv_async().await.expect("a reply");
+    let err: Value =
+        serde_json::from_slice(&reply.result().unwrap_err().payload().to_bytes()).unwrap();
+    assert_eq!(err["error"]["field"], "wind_from_deg");
+    // Fire and forget, then read it back over HTTP once applied.
+    client
+        .put(
+            "wheelhouse/environment",
+            json!({"current_speed_mps": 1.5}).to_string(),
+        )
+        .await
+        .unwrap();
+    let http = reqwest::Client::new();
+    let deadline = std::time::Instant::now() + Duration::from_secs(30);
+    loop {
+        let got: Value = http
+            .get(format!("{base}/api/v1/environment"))
+            .send()
+            .await
+            .unwrap()
+            .json()
+            .await
+            .unwrap();
+        if got["current_speed_mps"] == 1.5 {
+            assert_eq!(
+                got["wind_speed_mps"], 0.0,
+                "a put replaces the whole environment"
+            );
+            break;
+        }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the put never applied: {got}"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    // And a get without a payload reads what is in force.
+    let replies = client
+        .get("wheelhouse/environment")
+        .timeout(Duration::from_secs(10))
+        .await
+        .unwrap();
+    let now: Value = serde_json::from_slice(
+        &replies
+            .recv_async()
+            .await
+            .unwrap()
+            .result()
+            .unwrap()
+            .payload()
+            .to_bytes(),
+    )
+    .unwrap();
+    assert_eq!(now["current_speed_mps"], 1.5);
+    client.close().await.unwrap();
+    server.shutdown().await.unwrap();
+}

@@ -51,6 +51,11 @@ impl Keys {
     }
 
     /// Every ship's states: what a monitor subscribes to.
+    /// The session's environment (wind, gusts, current).
+    pub fn environment(&self) -> String {
+        format!("{}/environment", self.prefix)
+    }
+
     pub fn all_states(&self) -> String {
         format!("{}/ships/*/state", self.prefix)
     }

@@ -3,10 +3,12 @@
 //! For every ship this process owns: its state on `{prefix}/ships/{id}/state` every tick
 //! (and a queryable there answering with the latest), helm orders on
 //! `{prefix}/ships/{id}/helm` (put, or get for an acknowledgement), ship events on
-//! `{prefix}/ships/{id}/events` and a liveliness token `{prefix}/ships/{id}`. All payloads
-//! are the JSON of `client-proto`, the same as over HTTP.
+//! `{prefix}/ships/{id}/events` and a liveliness token `{prefix}/ships/{id}`; for the
+//! session, the instructor's `{prefix}/environment`. All payloads are the JSON of
+//! `client-proto`, the same as over HTTP.
 
 mod config;
+mod environment;
 mod handle;
 mod helm;
 mod keys;

@@ -6,6 +6,7 @@ use anyhow::Context;
 use tokio::sync::{mpsc, oneshot, watch};
 
 use super::config::zenoh_config;
+use super::environment;
 use super::handle::ZenohHandle;
 use super::keys::Keys;
 use super::publish::{Publishing, DECLARE_BUDGET};
@@ -38,6 +39,15 @@ pub async fn start(
         prefix = %settings.prefix,
         "zenoh session open"
     );
+    environment::declare(
+        &session,
+        keys.environment(),
+        requests.clone(),
+        latest.clone(),
+        tokio::runtime::Handle::current(),
+    )
+    .await
+    .context("cannot declare the environment key")?;
     let shared = Shared {
         session: session.clone(),
         keys,
