@@ -345,7 +345,7 @@ impl ShipSpec {
                     w.lateral_centroid_height_m,
                 ),
             ] {
-                if !(value > 0.0) {
+                if !(value.is_finite() && value > 0.0) {
                     return err(key, &format!("must be a positive number, got {value}"));
                 }
             }
