@@ -31,7 +31,7 @@ async fn the_http_zigzag_example_prints_the_overshoots_the_cli_measures() {
                 "--model",
                 "kvlcc2-l7",
                 "--time-scale",
-                "20",
+                "50",
             ])
             .output(),
     )
