@@ -30,8 +30,16 @@ pub fn run(args: InspectArgs) -> anyhow::Result<()> {
                 Some(path) => Box::new(std::io::BufWriter::new(std::fs::File::create(path)?)),
                 None => Box::new(std::io::stdout().lock()),
             };
-            inspect::write_csv(&rec, ship, &mut out)?;
-            out.flush()?;
+            let written = inspect::write_csv(&rec, ship, &mut out).and_then(|_| Ok(out.flush()?));
+            // `inspect --csv SHIP | head` closes the pipe early: that is not an error.
+            if let Err(e) = written {
+                let closed = e
+                    .downcast_ref::<std::io::Error>()
+                    .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe);
+                if !closed {
+                    return Err(e);
+                }
+            }
         }
     }
     Ok(())

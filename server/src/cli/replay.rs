@@ -115,12 +115,13 @@ fn verify(rec: &Recorded, json: bool) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         println!(
-            "re-simulated {} ticks: {} ships, {} orders, {} environment changes, {} removals; \
-             {} states compared",
+            "re-simulated {} ticks: {} ships, {} orders, {} environment changes, {} time-scale \
+             changes, {} removals; {} states compared",
             report.ticks,
             report.ships,
             report.orders_applied,
             report.environment_changes,
+            report.clock_changes,
             report.removals,
             report.states_compared
         );

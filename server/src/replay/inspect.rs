@@ -128,8 +128,8 @@ pub fn summary(rec: &Recorded) -> String {
 
 /// The CSV header: the state's fields in message order.
 pub const CSV_HEADER: &str = "tick,seq,sim_time_s,wall_time_unix_ms,lat_deg,lon_deg,x_m,y_m,\
-heading_deg,u_mps,v_mps,r_degps,speed_mps,sog_kn,cog_deg,drift_deg,rudder_deg,\
-rudder_order_deg,rps,rps_order,status";
+heading_deg,u_mps,v_mps,r_degps,speed_mps,sog_kn,cog_deg,drift_deg,stw_kn,\
+apparent_wind_speed_mps,apparent_wind_angle_deg,rudder_deg,rudder_order_deg,rps,rps_order,status";
 
 /// Writes ship `id`'s track as CSV (every f64 in its shortest exact form); the number of
 /// rows, or an error if the recording has no state of that ship.
@@ -148,7 +148,7 @@ pub fn write_csv(rec: &Recorded, id: &str, out: &mut dyn Write) -> anyhow::Resul
     for s in &states {
         writeln!(
             out,
-            "{},{},{:?},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{}",
+            "{},{},{:?},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{}",
             s.tick,
             s.seq,
             s.sim_time_s,
@@ -165,6 +165,9 @@ pub fn write_csv(rec: &Recorded, id: &str, out: &mut dyn Write) -> anyhow::Resul
             s.sog_kn,
             s.cog_deg,
             s.drift_deg,
+            s.stw_kn,
+            s.apparent_wind_speed_mps,
+            s.apparent_wind_angle_deg,
             s.rudder_deg,
             s.rudder_order_deg,
             s.rps,

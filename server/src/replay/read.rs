@@ -115,7 +115,10 @@ impl Recorded {
         let options = LinearReaderOptions::default()
             .with_skip_end_magic(true)
             .with_validate_chunk_crcs(true)
-            .with_record_length_limit(bytes.len());
+            // The open chunk of a killed writer has a placeholder length of u64::MAX: a
+            // limit stops the reader there instead of reserving it. Records inside chunks
+            // are decompressed, so the limit is well above the file's size.
+            .with_record_length_limit(bytes.len().saturating_mul(64).max(256 << 20));
         let mut reader = LinearReader::new_with_options(options);
         let mut rest = bytes;
         let mut good_until = 0u64;

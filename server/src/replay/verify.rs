@@ -3,7 +3,8 @@
 //! A fresh [`Session`] with the recording's grid, origin, models and initial environment
 //! is driven tick by tick with what the recording says went in: each ship as its
 //! `create_ship` event describes it (its exact physics state), each accepted order at its
-//! `applied_tick` in arrival order, each environment change and each removal at its tick.
+//! `applied_tick` in arrival order, each environment change, time-scale change and removal
+//! at its tick (a pause needs nothing: no tick runs while paused).
 //! Every recorded state is then compared with the re-simulated one field by field, f64s
 //! by their bit patterns; the first difference is reported. The session's own code does
 //! the re-simulation, so what is checked is the server, not a copy of it.
@@ -41,6 +42,7 @@ pub struct VerifyReport {
     pub orders_applied: usize,
     pub environment_changes: usize,
     pub removals: usize,
+    pub clock_changes: usize,
     /// `None`: every recorded state was reproduced bit for bit.
     pub first_difference: Option<Difference>,
 }
@@ -57,6 +59,7 @@ struct TickInputs<'a> {
     creates: Vec<CreatedShip>,
     environment: Option<&'a crate::physics::EnvironmentSpec>,
     orders: Vec<&'a HelmRecord>,
+    clock: Vec<client_proto::SimUpdate>,
     removals: Vec<&'a str>,
 }
 
@@ -126,6 +129,23 @@ pub fn verify(rec: &Recorded) -> anyhow::Result<VerifyReport> {
             }
             // Recorded on /session/environment, with the exact spec.
             "environment" => {}
+            // No tick runs while the session is paused: the ticks either side are
+            // contiguous and nothing in the physics changes.
+            "pause" | "resume" => {}
+            // A new time scale changes the steps per tick: applied through the session's
+            // own clock, from the tick it took effect.
+            "time_scale" => {
+                let number = |k: &str| event.detail.get(k).and_then(serde_json::Value::as_f64);
+                inputs
+                    .entry(event.tick)
+                    .or_default()
+                    .clock
+                    .push(client_proto::SimUpdate {
+                        paused: None,
+                        time_scale: number("time_scale"),
+                        tick_hz: number("tick_hz"),
+                    });
+            }
             other => bail!(
                 "tick {}: the recording has a {other:?} action, which --verify cannot \
                  re-simulate yet",
@@ -159,6 +179,7 @@ pub fn verify(rec: &Recorded) -> anyhow::Result<VerifyReport> {
         orders_applied: 0,
         environment_changes: 0,
         removals: 0,
+        clock_changes: 0,
         first_difference: None,
     };
     let empty = BTreeMap::new();
@@ -181,6 +202,12 @@ pub fn verify(rec: &Recorded) -> anyhow::Result<VerifyReport> {
                     anyhow!("tick {tick}: ship {}: {}", created.id, e.body.error.message)
                 })?;
                 report.ships += 1;
+            }
+            for update in input.clock {
+                session
+                    .update_clock(&update, "replay")
+                    .map_err(|e| anyhow!("tick {tick}: time scale: {}", e.body.error.message))?;
+                report.clock_changes += 1;
             }
             if let Some(spec) = input.environment {
                 session
@@ -278,6 +305,17 @@ pub fn first_field_difference(
         ("sog_kn", a.sog_kn, b.sog_kn),
         ("cog_deg", a.cog_deg, b.cog_deg),
         ("drift_deg", a.drift_deg, b.drift_deg),
+        ("stw_kn", a.stw_kn, b.stw_kn),
+        (
+            "apparent_wind_speed_mps",
+            a.apparent_wind_speed_mps,
+            b.apparent_wind_speed_mps,
+        ),
+        (
+            "apparent_wind_angle_deg",
+            a.apparent_wind_angle_deg,
+            b.apparent_wind_angle_deg,
+        ),
         ("rudder_deg", a.rudder_deg, b.rudder_deg),
         ("rudder_order_deg", a.rudder_order_deg, b.rudder_order_deg),
         ("rps", a.rps, b.rps),

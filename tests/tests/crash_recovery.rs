@@ -1,0 +1,213 @@
+//! A real server killed with SIGKILL: its recording has no summary, yet `inspect`,
+//! `replay --verify` and `replay` read it up to its last complete chunk, at most about a
+//! second short, and `recover` writes a well-formed copy that indexed readers open.
+//!
+//! The server is the `wheelhouse` binary that `cargo test` builds (target/debug), started
+//! on free loopback ports and killed without any chance to close its file.
+
+use std::io::{BufRead, BufReader};
+use std::net::TcpListener;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use client_proto::ShipState;
+use wheelhouse::replay::Recorded;
+
+const TICK_HZ: f64 = 20.0;
+
+/// target/debug/wheelhouse, next to this test's deps/ directory.
+fn binary() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let debug = exe.parent().unwrap().parent().unwrap();
+    let bin = debug.join(format!("wheelhouse{}", std::env::consts::EXE_SUFFIX));
+    assert!(bin.exists(), "{} is not built", bin.display());
+    bin
+}
+
+fn free_port() -> u16 {
+    TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+fn scratch_dir(name: &str) -> PathBuf {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_nanos();
+    let dir = std::env::temp_dir().join(format!(
+        "wheelhouse-crash-{name}-{}-{nanos}",
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Kills the server if a test fails before it does.
+struct Server(Child);
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// Starts the server and waits for it to print its HTTP address and recording path.
+fn start(dir: &Path) -> (Server, String, PathBuf) {
+    let zenoh = format!("tcp/127.0.0.1:{}", free_port());
+    let mut child = Command::new(binary())
+        .args(["serve", "--http", "127.0.0.1:0", "--zenoh-listen", &zenoh])
+        .arg("--record-dir")
+        .arg(dir)
+        .args(["--tick-hz", &TICK_HZ.to_string()])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let stdout = child.stdout.take().unwrap();
+    let server = Server(child);
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    let (mut http, mut recording) = (None, None);
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while http.is_none() || recording.is_none() {
+        let line = rx
+            .recv_timeout(deadline.saturating_duration_since(Instant::now()))
+            .expect("the server prints its addresses");
+        if let Some(url) = line.trim().strip_prefix("http:") {
+            http = Some(url.trim().to_owned());
+        }
+        if let Some(path) = line.trim().strip_prefix("recording:") {
+            recording = Some(PathBuf::from(path.trim()));
+        }
+    }
+    (server, http.unwrap(), recording.unwrap())
+}
+
+fn run(args: &[&str]) -> (bool, String) {
+    let out = Command::new(binary()).args(args).output().unwrap();
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    (out.status.success(), text)
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_killed_server_leaves_a_recording_that_reads_replays_and_recovers() {
+    let dir = scratch_dir("sigkill");
+    let (mut server, api, path) = start(&dir);
+    let http = reqwest::Client::builder()
+        .timeout(Duration::from_secs(10))
+        .build()
+        .unwrap();
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let r = http
+        .post(format!("{api}/ships/kvlcc2/helm"))
+        .body(r#"{"rudder_deg": 25}"#)
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 202);
+    let r = http
+        .put(format!("{api}/environment"))
+        .body(r#"{"wind_speed_mps": 10, "wind_from_deg": 180}"#)
+        .send()
+        .await
+        .unwrap();
+    assert!(r.status().is_success());
+    tokio::time::sleep(Duration::from_millis(2500)).await;
+    let latest: ShipState = http
+        .get(format!("{api}/ships/kvlcc2"))
+        .send()
+        .await
+        .unwrap()
+        .json()
+        .await
+        .unwrap();
+    // SIGKILL: no signal handler runs, nothing is flushed.
+    server.0.kill().unwrap();
+    server.0.wait().unwrap();
+
+    let bytes = std::fs::read(&path).unwrap();
+    assert!(
+        mcap::Summary::read(&bytes).map_or(true, |s| s.is_none()),
+        "a killed writer leaves no summary"
+    );
+    let rec = Recorded::open(&path).unwrap();
+    assert!(!rec.complete);
+    assert!(rec.damage.is_some());
+    let last = rec
+        .states
+        .iter()
+        .filter(|s| s.id == "kvlcc2")
+        .map(|s| s.tick)
+        .max()
+        .expect("states before the last complete chunk");
+    // At most about a second lost (flush_interval_s = 1), measured from the last state
+    // the server served before it was killed.
+    let lost = latest.tick.saturating_sub(last) as f64 / TICK_HZ;
+    assert!(
+        lost <= 1.5,
+        "{lost} s of states lost (last recorded tick {last}, served {})",
+        latest.tick
+    );
+    assert!(rec.helm.iter().any(|h| h.id == "kvlcc2" && h.accepted));
+    let path_s = path.to_str().unwrap();
+
+    let (ok, text) = run(&["inspect", path_s]);
+    assert!(ok, "{text}");
+    assert!(text.contains("no summary"), "{text}");
+    assert!(text.contains("kvlcc2 (kvlcc2)"), "{text}");
+
+    // The damaged file re-simulates bit for bit as far as it goes.
+    let (ok, text) = run(&["replay", path_s, "--verify"]);
+    assert!(ok, "{text}");
+    assert!(text.contains("identical"), "{text}");
+
+    let out = dir.join("recovered.mcap");
+    let out_s = out.to_str().unwrap();
+    let (ok, text) = run(&["recover", path_s, out_s]);
+    assert!(ok, "{text}");
+    let fixed = std::fs::read(&out).unwrap();
+    let summary = mcap::Summary::read(&fixed).unwrap().expect("a summary");
+    let stats = summary.stats.unwrap();
+    assert_eq!(stats.message_count, rec.messages.len() as u64);
+    assert_eq!(stats.attachment_count, 1);
+    let again = Recorded::open(&out).unwrap();
+    assert!(
+        again.complete && again.damage.is_none(),
+        "{:?}",
+        again.damage
+    );
+    assert_eq!(again.states, rec.states);
+    assert_eq!(again.metadata.len(), rec.metadata.len());
+    // recover never overwrites.
+    let (ok, _) = run(&["recover", path_s, out_s]);
+    assert!(!ok);
+
+    // A replay of the damaged file runs to its end.
+    let (ok, text) = run(&[
+        "replay",
+        path_s,
+        "--speed",
+        "50",
+        "--no-foxglove",
+        "--zenoh-listen",
+        &format!("tcp/127.0.0.1:{}", free_port()),
+    ]);
+    assert!(ok, "{text}");
+    assert!(
+        text.contains(&format!("{} states", rec.states.len())),
+        "{text}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
