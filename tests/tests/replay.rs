@@ -389,10 +389,7 @@ async fn replay_republishes_on_zenoh_at_the_recorded_pace() {
     assert_eq!(seen.last().map(|s| s.tick), expected.last().map(|s| s.tick));
     for s in &seen {
         assert!(s.sim_time_s >= from_s);
-        assert!(
-            expected.contains(&s),
-            "{s:?} is not in the recording"
-        );
+        assert!(expected.contains(&s), "{s:?} is not in the recording");
     }
     let _ = watcher.close().await;
     std::fs::remove_dir_all(&dir).unwrap();
