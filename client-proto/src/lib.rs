@@ -77,6 +77,41 @@ pub struct ShipState {
     pub status: ShipStatus,
 }
 
+impl ShipState {
+    /// A ship of `model` at the session origin, at rest, heading north, at tick 0: the
+    /// neutral state to build others from with struct-update syntax.
+    pub fn at_rest(id: &str, model: &str) -> Self {
+        ShipState {
+            id: id.to_owned(),
+            model: model.to_owned(),
+            tick: 0,
+            seq: 0,
+            sim_time_s: 0.0,
+            wall_time_unix_ms: 0,
+            lat_deg: 0.0,
+            lon_deg: 0.0,
+            x_m: 0.0,
+            y_m: 0.0,
+            heading_deg: 0.0,
+            u_mps: 0.0,
+            v_mps: 0.0,
+            r_degps: 0.0,
+            speed_mps: 0.0,
+            sog_kn: 0.0,
+            cog_deg: 0.0,
+            drift_deg: 0.0,
+            stw_kn: 0.0,
+            apparent_wind_speed_mps: 0.0,
+            apparent_wind_angle_deg: 0.0,
+            rudder_deg: 0.0,
+            rudder_order_deg: 0.0,
+            rps: 0.0,
+            rps_order: 0.0,
+            status: ShipStatus::Ok,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum ShipStatus {

@@ -13,9 +13,7 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use client_proto::{
-    ErrorBody, HelmAck, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState, ShipStatus,
-};
+use client_proto::{ErrorBody, HelmAck, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState};
 use tokio::sync::watch;
 use wheelhouse::sim::messages::{ApiError, FrameSink, Request, TickFrame};
 use wheelhouse::zenoh_io::{self, zenoh_config, ZenohHandle, ZenohSettings};
@@ -114,32 +112,13 @@ impl Drop for FakeLoop {
 
 fn state(id: &str, tick: u64, seq: u64, rudder_order_deg: f64) -> ShipState {
     ShipState {
-        id: id.into(),
-        model: "kvlcc2".into(),
         tick,
         seq,
         sim_time_s: tick as f64 * 0.1,
-        wall_time_unix_ms: 0,
         lat_deg: 35.0,
         lon_deg: 139.7,
-        x_m: 0.0,
-        y_m: 0.0,
-        heading_deg: 0.0,
-        u_mps: 0.0,
-        v_mps: 0.0,
-        r_degps: 0.0,
-        speed_mps: 0.0,
-        sog_kn: 0.0,
-        cog_deg: 0.0,
-        drift_deg: 0.0,
-        stw_kn: 0.0,
-        apparent_wind_speed_mps: 0.0,
-        apparent_wind_angle_deg: 0.0,
-        rudder_deg: 0.0,
         rudder_order_deg,
-        rps: 0.0,
-        rps_order: 0.0,
-        status: ShipStatus::Ok,
+        ..ShipState::at_rest(id, "kvlcc2")
     }
 }
 

@@ -70,7 +70,7 @@ pub fn model_info(model: &ShipModel) -> ModelInfo {
 mod tests {
     use super::*;
     use crate::ships::ShipRegistry;
-    use client_proto::{CreateShip, ErrorBody, HelmAck, HelmOrder, ShipState, ShipStatus};
+    use client_proto::{CreateShip, ErrorBody, HelmAck, HelmOrder, ShipState};
     use serde_json::Value;
     use std::collections::BTreeSet;
 
@@ -101,34 +101,7 @@ mod tests {
     }
 
     fn sample_state() -> ShipState {
-        ShipState {
-            id: "a".into(),
-            model: "kvlcc2".into(),
-            tick: 0,
-            seq: 0,
-            sim_time_s: 0.0,
-            wall_time_unix_ms: 0,
-            lat_deg: 0.0,
-            lon_deg: 0.0,
-            x_m: 0.0,
-            y_m: 0.0,
-            heading_deg: 0.0,
-            u_mps: 0.0,
-            v_mps: 0.0,
-            r_degps: 0.0,
-            speed_mps: 0.0,
-            sog_kn: 0.0,
-            cog_deg: 0.0,
-            drift_deg: 0.0,
-            stw_kn: 0.0,
-            apparent_wind_speed_mps: 0.0,
-            apparent_wind_angle_deg: 0.0,
-            rudder_deg: 0.0,
-            rudder_order_deg: 0.0,
-            rps: 0.0,
-            rps_order: 0.0,
-            status: ShipStatus::Ok,
-        }
+        ShipState::at_rest("a", "kvlcc2")
     }
 
     #[test]

@@ -78,9 +78,7 @@ pub fn fleet_state_json() -> String {
 mod tests {
     use std::collections::BTreeSet;
 
-    use client_proto::{
-        ErrorDetail, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState, ShipStatus,
-    };
+    use client_proto::{ErrorDetail, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState};
 
     use super::*;
 
@@ -109,32 +107,12 @@ mod tests {
 
     fn state() -> ShipState {
         ShipState {
-            id: "a".into(),
-            model: "kvlcc2".into(),
             tick: 1,
-            seq: 0,
             sim_time_s: 0.1,
             wall_time_unix_ms: 1,
             lat_deg: 1.0,
             lon_deg: 2.0,
-            x_m: 0.0,
-            y_m: 0.0,
-            heading_deg: 0.0,
-            u_mps: 0.0,
-            v_mps: 0.0,
-            r_degps: 0.0,
-            speed_mps: 0.0,
-            sog_kn: 0.0,
-            cog_deg: 0.0,
-            drift_deg: 0.0,
-            stw_kn: 0.0,
-            apparent_wind_speed_mps: 0.0,
-            apparent_wind_angle_deg: 0.0,
-            rudder_deg: 0.0,
-            rudder_order_deg: 0.0,
-            rps: 0.0,
-            rps_order: 0.0,
-            status: ShipStatus::Ok,
+            ..ShipState::at_rest("a", "kvlcc2")
         }
     }
 
