@@ -403,3 +403,54 @@ fn mcap_output_holds_every_step_on_the_server_channels() {
         .expect("a finished file");
     assert!(summary.stats.unwrap().message_count >= (2 * steps) as u64);
 }
+
+#[test]
+fn the_server_keeps_serving_when_its_stdout_is_closed() {
+    use std::io::{BufRead, BufReader};
+    let zenoh_port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_wheelhouse"))
+        .args(["serve", "--http", "127.0.0.1:0", "--no-record"])
+        .args(["--zenoh-listen", &format!("tcp/127.0.0.1:{zenoh_port}")])
+        .current_dir(std::env::temp_dir())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    let addr = loop {
+        let line = lines
+            .next()
+            .expect("the server prints its address")
+            .unwrap();
+        if let Some(url) = line.trim().strip_prefix("http:") {
+            break url
+                .trim()
+                .trim_start_matches("http://")
+                .trim_end_matches("/api/v1")
+                .to_owned();
+        }
+    };
+    // Whoever read the server's output goes away: the server's later lines must not kill it.
+    drop(lines);
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let alive = child.try_wait().unwrap().is_none();
+    let mut health = String::new();
+    if alive {
+        use std::io::{Read, Write};
+        let mut s = std::net::TcpStream::connect(&addr).unwrap();
+        write!(
+            s,
+            "GET /health HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"
+        )
+        .unwrap();
+        s.read_to_string(&mut health).unwrap();
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(alive, "the server died when its stdout closed");
+    assert!(health.starts_with("HTTP/1.1 200"), "{health}");
+}

@@ -4,6 +4,15 @@
 //! overriding it, so that tests and several servers side by side can each take their
 //! own ports and directories without a file of their own.
 
+/// `println!` that ignores a closed stdout: a server whose terminal or pipe has gone away
+/// (`wheelhouse | head`, a parent that stopped reading) must go on serving, not panic.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 use std::io::IsTerminal as _;
 use std::net::SocketAddr;
 use std::path::PathBuf;
@@ -109,29 +118,29 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
 
 async fn serve(config: ServerConfig) -> anyhow::Result<()> {
     let server = crate::server::start(config).await?;
-    println!("wheelhouse {} serving", env!("CARGO_PKG_VERSION"));
-    println!("  http:      http://{}/api/v1", server.http_addr);
+    say!("wheelhouse {} serving", env!("CARGO_PKG_VERSION"));
+    say!("  http:      http://{}/api/v1", server.http_addr);
     if server.zenoh_endpoints.is_empty() {
-        println!("  zenoh:     off");
+        say!("  zenoh:     off");
     }
     for endpoint in &server.zenoh_endpoints {
-        println!("  zenoh:     {endpoint}");
+        say!("  zenoh:     {endpoint}");
     }
     match server.recording_path() {
-        Some(path) => println!("  recording: {}", path.display()),
-        None => println!("  recording: off"),
+        Some(path) => say!("  recording: {}", path.display()),
+        None => say!("  recording: off"),
     }
     if server.access_open {
-        println!("  access:    open (no tokens configured: every client may do everything)");
+        say!("  access:    open (no tokens configured: every client may do everything)");
     }
     for (name, token) in &server.generated_tokens {
-        println!("  token:     {name} = {token}   (generated; shown only now)");
+        say!("  token:     {name} = {token}   (generated; shown only now)");
     }
-    println!("Ctrl-C stops the server.");
+    say!("Ctrl-C stops the server.");
     wait_for_signal().await?;
-    println!("stopping: last tick, closing transports and the recording");
+    say!("stopping: last tick, closing transports and the recording");
     server.shutdown().await?;
-    println!("stopped");
+    say!("stopped");
     Ok(())
 }
 
