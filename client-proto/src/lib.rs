@@ -75,6 +75,9 @@ pub struct ShipState {
     pub rps_order: f64,
     /// `ok`, or `frozen` once the physics produced a non-finite state for this ship.
     pub status: ShipStatus,
+    /// The heading-hold autopilot: engaged or not, and the heading it holds.
+    #[serde(default)]
+    pub autopilot: AutopilotStatus,
 }
 
 impl ShipState {
@@ -108,6 +111,7 @@ impl ShipState {
             rps: 0.0,
             rps_order: 0.0,
             status: ShipStatus::Ok,
+            autopilot: AutopilotStatus::default(),
         }
     }
 }

@@ -75,7 +75,13 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
 
     let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
     let zenoh = if config.zenoh.enabled {
-        let (sink, handle) = zenoh_io::start(&config.zenoh, sim.requests(), sim.latest())
+        let inputs = zenoh_io::ZenohInputs {
+            requests: sim.requests(),
+            latest: sim.latest(),
+            access: access.clone(),
+            process_id: config.session.process_id.clone(),
+        };
+        let (sink, handle) = zenoh_io::start(&config.zenoh, inputs)
             .await
             .context("zenoh")?;
         sinks.push(sink);

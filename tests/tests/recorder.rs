@@ -86,6 +86,7 @@ fn state(id: &str, tick: u64, seq: u64) -> ShipState {
         rps: 1.5,
         rps_order: 1.5,
         status: ShipStatus::Ok,
+        autopilot: Default::default(),
     }
 }
 

@@ -15,6 +15,7 @@ use std::time::Duration;
 
 use client_proto::{ErrorBody, HelmAck, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState};
 use tokio::sync::watch;
+use wheelhouse::access::Access;
 use wheelhouse::sim::messages::{ApiError, FrameSink, Request, TickFrame};
 use wheelhouse::zenoh_io::{self, zenoh_config, ZenohHandle, ZenohSettings};
 use zenoh::sample::SampleKind;
@@ -263,9 +264,13 @@ impl Harness {
         };
         let (requests, requests_rx) = sync_channel(64);
         let (latest, latest_rx) = watch::channel(Arc::new(TickFrame::default()));
-        let (sink, handle) = zenoh_io::start(&settings, requests, latest_rx)
-            .await
-            .unwrap();
+        let inputs = zenoh_io::ZenohInputs {
+            requests,
+            latest: latest_rx,
+            access: Arc::new(Access::default()),
+            process_id: "p1".into(),
+        };
+        let (sink, handle) = zenoh_io::start(&settings, inputs).await.unwrap();
         assert_eq!(handle.listen_endpoints(), std::slice::from_ref(&endpoint));
         let fake = FakeLoop::spawn(sink, requests_rx, latest, ships);
         let client_settings = ZenohSettings {
@@ -498,7 +503,7 @@ async fn orders_on_a_wildcard_key_are_refused() {
         assert_eq!(error.error.code, "wildcard_order");
         refusals += 1;
     }
-    assert_eq!(refusals, 2, "each ship refuses for itself");
+    assert_eq!(refusals, 1, "the process refuses once, for all its ships");
     assert!(h.fake.orders().is_empty(), "no ship was steered");
     h.close().await;
 }
@@ -559,15 +564,12 @@ async fn liveliness_tokens_follow_the_ships() {
         (SampleKind::Delete, "bravo".to_owned())
     );
 
-    // A removed ship takes its helm with it: a get finds nobody to answer.
-    let replies = h
-        .client
-        .get("wheelhouse/ships/bravo/helm")
-        .payload(r#"{"rudder_deg": 1}"#)
-        .timeout(Duration::from_millis(500))
+    // A removed ship takes its helm with it: a get is told the ship is unknown.
+    let error = h
+        .helm_get("bravo", r#"{"rudder_deg": 1}"#)
         .await
-        .unwrap();
-    assert!(within("no reply", replies.recv_async()).await.is_err());
+        .unwrap_err();
+    assert_eq!(error.error.code, "unknown_ship");
 
     // Closing the transport withdraws every token.
     let handle = h.handle.as_ref().unwrap();

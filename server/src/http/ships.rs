@@ -17,7 +17,7 @@ use axum::http::{header, HeaderMap, StatusCode};
 use axum::response::IntoResponse;
 use axum::Json;
 use client_proto::{
-    AutopilotStatus, CreateShip, HelmAck, HelmCommand, HelmOrder, OrderSource, PlaceShip, ShipState,
+    CreateShip, HelmAck, HelmCommand, HelmOrder, OrderSource, PlaceShip, ShipState,
 };
 use serde::Serialize;
 use tokio::sync::oneshot;
@@ -28,24 +28,17 @@ use super::ApiState;
 use crate::sim::decode::decode_json;
 use crate::sim::messages::{submit, ApiError, Request, TickFrame};
 
-/// A ship's state as the HTTP API shows it: the state message plus its autopilot.
+/// A ship's state as the HTTP API shows it: the state message, whose `autopilot` the
+/// session fills in (the same message Zenoh publishes and the recorder writes).
 #[derive(Debug, Serialize)]
+#[serde(transparent)]
 pub struct ShipView {
-    #[serde(flatten)]
     pub state: ShipState,
-    pub autopilot: AutopilotStatus,
 }
 
-fn view(frame: &TickFrame, state: &ShipState) -> ShipView {
-    let autopilot = frame
-        .autopilots
-        .iter()
-        .find(|(id, _)| *id == state.id)
-        .map(|(_, a)| *a)
-        .unwrap_or_default();
+fn view(_frame: &TickFrame, state: &ShipState) -> ShipView {
     ShipView {
         state: state.clone(),
-        autopilot,
     }
 }
 

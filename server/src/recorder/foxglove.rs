@@ -152,6 +152,7 @@ pub(crate) mod tests {
                 "id" => Value::from(id),
                 "model" => Value::from("kvlcc2"),
                 "status" => Value::from("ok"),
+                "autopilot" => serde_json::json!({"engaged": false}),
                 "tick" | "seq" | "wall_time_unix_ms" => Value::from(0u64),
                 "lat_deg" => Value::from(lat),
                 "lon_deg" => Value::from(lon),

@@ -12,6 +12,7 @@ pub mod autopilot;
 pub mod clock;
 pub mod decode;
 pub mod geo;
+pub mod helm_command;
 pub mod manoeuvres;
 pub mod messages;
 pub mod replay;

@@ -646,7 +646,7 @@ impl Session {
                 };
                 let state = &self.fleet.states[i];
                 let env = self.env.at(wind, state.x_m, state.y_m);
-                ship_state(
+                let mut wire = ship_state(
                     Stamp {
                         id: &ship.id,
                         model: self.fleet.models[i].id(),
@@ -660,7 +660,11 @@ impl Session {
                     &ship.orders,
                     &env,
                     &self.plane,
-                )
+                );
+                if let Some(Pilot::Autopilot(ap)) = self.pilots.get(&ship.id) {
+                    wire.autopilot = ap.status();
+                }
+                wire
             })
             .collect()
     }

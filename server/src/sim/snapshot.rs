@@ -5,7 +5,7 @@
 //! a bridge displays: wrapped heading, speeds through the water and over the ground,
 //! course and drift in degrees, and the geodetic position.
 
-use client_proto::{ShipState, ShipStatus};
+use client_proto::{AutopilotStatus, ShipState, ShipStatus};
 
 use super::geo::{wrap_360, LocalTangentPlane};
 use crate::physics::{self, kinematics, Environment};
@@ -94,6 +94,8 @@ pub fn ship_state(
         rps: s.rps,
         rps_order: orders.rps,
         status: stamp.status,
+        // The session fills it in: the autopilot is not part of the physics.
+        autopilot: AutopilotStatus::default(),
     }
 }
 

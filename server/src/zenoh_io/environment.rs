@@ -4,7 +4,9 @@
 //! A put replaces the environment from the next tick (a rejection is logged); a get with
 //! a new environment as its payload does the same and is answered with `{..environment,
 //! "tick"}` or a `reply_err` carrying the HTTP error body; a get without a payload reads the
-//! environment in force. Decoding and validation are the HTTP API's.
+//! environment in force. Decoding and validation are the HTTP API's, and so are the rights:
+//! anyone with a token may read it, only the instructor may change it (the attachment
+//! `bearer <token>`).
 
 use std::sync::Arc;
 
@@ -15,7 +17,9 @@ use zenoh::query::Query;
 use zenoh::sample::{Sample, SampleKind};
 use zenoh::{Session, Wait};
 
+use super::credential::principal;
 use super::helm::ACK_TIMEOUT;
+use crate::access::Access;
 use crate::physics::EnvironmentSpec;
 use crate::sim::decode::decode_json;
 use crate::sim::messages::{submit, ApiError, Request, Requests, TickFrame};
@@ -27,16 +31,20 @@ pub async fn declare(
     requests: Requests,
     latest: watch::Receiver<Arc<TickFrame>>,
     runtime: tokio::runtime::Handle,
+    access: Arc<Access>,
 ) -> anyhow::Result<()> {
     let puts = requests.clone();
+    let access_for_puts = access.clone();
     session
         .declare_subscriber(key.clone())
         .callback(move |sample: Sample| {
             if sample.kind() != SampleKind::Put {
                 return;
             }
-            let result =
-                decode_json::<EnvironmentSpec>(&sample.payload().to_bytes()).and_then(|spec| {
+            let result = principal(&access_for_puts, sample.attachment())
+                .and_then(|who| who.may_instruct())
+                .and_then(|()| decode_json::<EnvironmentSpec>(&sample.payload().to_bytes()))
+                .and_then(|spec| {
                     submit(
                         &puts,
                         Request::SetEnvironment {
@@ -58,12 +66,19 @@ pub async fn declare(
     session
         .declare_queryable(key)
         .callback(move |query: Query| {
+            let who = match principal(&access, query.attachment()) {
+                Ok(who) => who,
+                Err(e) => return reply_error(&query, &e),
+            };
             let payload = query.payload().map(|p| p.to_bytes().into_owned());
             let Some(payload) = payload.filter(|p| !p.is_empty()) else {
                 let frame = latest.borrow().clone();
                 reply(&query, &reply_key, &frame.environment, frame.tick);
                 return;
             };
+            if let Err(e) = who.may_instruct() {
+                return reply_error(&query, &e);
+            }
             let spec = match decode_json::<EnvironmentSpec>(&payload) {
                 Ok(spec) => spec,
                 Err(e) => return reply_error(&query, &e),

@@ -4,10 +4,13 @@ use tokio::sync::oneshot;
 use tokio::task::JoinHandle;
 use zenoh::Session;
 
+use super::directory::Directory;
+
 pub struct ZenohHandle {
     session: Session,
     listen: Vec<String>,
     prefix: String,
+    directory: Directory,
     shutdown: oneshot::Sender<()>,
     publishing: JoinHandle<()>,
 }
@@ -17,6 +20,7 @@ impl ZenohHandle {
         session: Session,
         listen: Vec<String>,
         prefix: String,
+        directory: Directory,
         shutdown: oneshot::Sender<()>,
         publishing: JoinHandle<()>,
     ) -> Self {
@@ -24,6 +28,7 @@ impl ZenohHandle {
             session,
             listen,
             prefix,
+            directory,
             shutdown,
             publishing,
         }
@@ -41,6 +46,11 @@ impl ZenohHandle {
     /// This session's Zenoh id.
     pub fn zid(&self) -> String {
         self.session.zid().to_string()
+    }
+
+    /// Which process owns which ship, as the session's owner tokens say.
+    pub fn directory(&self) -> &Directory {
+        &self.directory
     }
 
     /// The session, for other parts of the server that speak Zenoh.

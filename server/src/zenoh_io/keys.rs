@@ -3,7 +3,8 @@
 //! - `{prefix}/ships/{id}/state`: states (published every tick; a queryable gives the latest);
 //! - `{prefix}/ships/{id}/helm`: helm orders (put, or get for an acknowledgement);
 //! - `{prefix}/ships/{id}/events`: rejected orders and other ship events;
-//! - `{prefix}/ships/{id}`: the liveliness token of a ship that exists.
+//! - `{prefix}/ships/{id}`: the liveliness token of a ship that exists;
+//! - `{prefix}/owners/{id}/{process}`: the liveliness token of the process that owns it.
 //!
 //! Ship ids are `[A-Za-z0-9_-]{1,64}`, so each is exactly one key chunk and `ships/*/state`
 //! matches every ship.
@@ -59,6 +60,40 @@ impl Keys {
     pub fn all_states(&self) -> String {
         format!("{}/ships/*/state", self.prefix)
     }
+
+    /// Every ship's helm: what one process's helm subscriber and queryable declare.
+    pub fn all_helms(&self) -> String {
+        format!("{}/ships/*/helm", self.prefix)
+    }
+
+    pub fn owner(&self, id: &str, process: &str) -> String {
+        format!("{}/owners/{id}/{process}", self.prefix)
+    }
+
+    pub fn all_owners(&self) -> String {
+        format!("{}/owners/*/*", self.prefix)
+    }
+
+    /// The ship id in `{prefix}/ships/{id}/{leaf}`; `None` for any other key, a wildcard
+    /// included (`*` is not a ship id character).
+    pub fn ship_of<'k>(&self, key: &'k str, leaf: &str) -> Option<&'k str> {
+        let id = key
+            .strip_prefix(self.prefix.as_str())?
+            .strip_prefix("/ships/")?
+            .strip_suffix(leaf)?
+            .strip_suffix('/')?;
+        client_proto::is_valid_ship_id(id).then_some(id)
+    }
+
+    /// `(ship, process)` of an owner token's key.
+    pub fn owner_of<'k>(&self, key: &'k str) -> Option<(&'k str, &'k str)> {
+        let rest = key
+            .strip_prefix(self.prefix.as_str())?
+            .strip_prefix("/owners/")?;
+        let (id, process) = rest.split_once('/')?;
+        (client_proto::is_valid_ship_id(id) && !process.is_empty() && !process.contains('/'))
+            .then_some((id, process))
+    }
 }
 
 #[cfg(test)]
@@ -75,6 +110,25 @@ mod tests {
         let all = KeyExpr::try_from(keys.all_states()).unwrap();
         assert!(all.intersects(&KeyExpr::try_from(keys.state("b_2")).unwrap()));
         assert!(Keys::new("site/room-1").is_ok());
+    }
+
+    #[test]
+    fn ship_ids_are_read_back_from_keys() {
+        let keys = Keys::new("site/wh").unwrap();
+        assert_eq!(keys.ship_of(&keys.helm("a-1"), "helm"), Some("a-1"));
+        assert_eq!(keys.ship_of(&keys.state("b"), "state"), Some("b"));
+        for other in [
+            "site/wh/ships/*/helm",
+            "site/wh/ships/**/helm",
+            "site/wh/ships/a/b/helm",
+            "site/wh/ships/a/state",
+            "other/ships/a/helm",
+            "site/wh/ships//helm",
+        ] {
+            assert_eq!(keys.ship_of(other, "helm"), None, "{other}");
+        }
+        assert_eq!(keys.owner_of(&keys.owner("a", "p1")), Some(("a", "p1")));
+        assert_eq!(keys.owner_of("site/wh/owners/a"), None);
     }
 
     #[test]

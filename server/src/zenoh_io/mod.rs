@@ -3,28 +3,36 @@
 //! For every ship this process owns: its state on `{prefix}/ships/{id}/state` every tick
 //! (and a queryable there answering with the latest), helm orders on
 //! `{prefix}/ships/{id}/helm` (put, or get for an acknowledgement), ship events on
-//! `{prefix}/ships/{id}/events` and a liveliness token `{prefix}/ships/{id}`; for the
-//! session, the instructor's `{prefix}/environment`. All payloads are the JSON of
-//! `client-proto`, the same as over HTTP.
+//! `{prefix}/ships/{id}/events`, and the liveliness tokens `{prefix}/ships/{id}` and
+//! `{prefix}/owners/{id}/{process}`; for the session, the instructor's
+//! `{prefix}/environment`. All payloads are the JSON of `client-proto`, the same as over
+//! HTTP, and the same tokens guard them (the attachment `bearer <token>`).
+//!
+//! The state and helm keys are served by one wildcard queryable and subscriber per process
+//! rather than per ship: zenoh's declaration cost grows with the keys already declared,
+//! which made a 20 000-ship fleet take minutes to come online.
 
 mod config;
+mod credential;
+mod directory;
 mod environment;
 mod handle;
 mod helm;
 mod keys;
 mod latest_state;
+mod presence;
 mod publish;
-mod ship;
 mod sink;
 mod start;
 
 use serde::{Deserialize, Serialize};
 
 pub use config::zenoh_config;
+pub use directory::Directory;
 pub use handle::ZenohHandle;
 pub use helm::ACK_TIMEOUT;
 pub use keys::Keys;
-pub use start::{start, FRAME_QUEUE};
+pub use start::{start, ZenohInputs, FRAME_QUEUE};
 
 /// The `[zenoh]` table of the server configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

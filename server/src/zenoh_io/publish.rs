@@ -1,43 +1,51 @@
 //! The publishing task: turns each tick frame into Zenoh traffic.
 //!
-//! Per frame it publishes the events, undeclares removed ships, declares ships seen for the
-//! first time and publishes every state through the ship's own publisher. The per-tick path
-//! serialises into one reused buffer and allocates only the payload Zenoh takes ownership of.
+//! Per frame it publishes the events, undeclares removed ships' presence, publishes every
+//! state on its ship's state key, and declares the presence tokens of ships seen for the
+//! first time. The per-tick path serialises into one reused buffer and allocates only the
+//! payload Zenoh takes ownership of; each ship's key is validated once.
 //!
-//! Declaring is the expensive part: in zenoh 1.10 each declaration costs time proportional
-//! to the keys already declared (measured: 16 000 publishers took 9 s, 16 000 subscribers
-//! 21 s, in a debug build). So a frame spends at most [`DECLARE_BUDGET`] declaring new ships
-//! and leaves the rest for the next frames: the ships already declared keep their states
-//! flowing at the tick rate while a large fleet comes online.
+//! States go out with `Session::put` on undeclared keys rather than through per-ship
+//! publishers: in zenoh 1.10 each declaration costs time proportional to the keys already
+//! declared (20 000 publishers took 17 s in a release build), while a put on a key is
+//! routed without one. The liveliness tokens still need declaring, so a frame spends at
+//! most [`DECLARE_BUDGET`] on them and leaves the rest for the next frames: a large fleet's
+//! states flow from its first tick while its presence comes online.
 
 use std::collections::{HashMap, HashSet};
-use std::sync::atomic::Ordering;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use tokio::sync::{mpsc, oneshot};
 use zenoh::bytes::Encoding;
 use zenoh::qos::CongestionControl;
+use zenoh::Session;
 
-use super::ship::{Shared, ShipEndpoints};
+use super::keys::Keys;
+use super::presence::{Presence, ShipKeys};
 use crate::sim::messages::TickFrame;
 
-/// Time a frame may spend declaring ships seen for the first time.
+/// Time a frame may spend declaring the presence of ships seen for the first time.
 pub const DECLARE_BUDGET: Duration = Duration::from_millis(40);
 
 pub struct Publishing {
-    shared: Shared,
+    session: Session,
+    keys: Keys,
+    process: String,
     declare_budget: Duration,
-    ships: HashMap<String, ShipEndpoints>,
-    /// Ships whose declarations failed: not retried every tick (the failure is logged once).
+    ships: HashMap<String, ShipKeys>,
+    /// Ships whose keys or tokens failed: not retried every tick (the failure is logged
+    /// once).
     undeclarable: HashSet<String>,
     buf: Vec<u8>,
 }
 
 impl Publishing {
-    pub fn new(shared: Shared, declare_budget: Duration) -> Self {
+    pub fn new(session: Session, keys: Keys, process: &str, declare_budget: Duration) -> Self {
         Publishing {
-            shared,
+            session,
+            keys,
+            process: process.to_owned(),
             declare_budget,
             ships: HashMap::new(),
             undeclarable: HashSet::new(),
@@ -67,61 +75,110 @@ impl Publishing {
             }
         }
         for (id, ship) in self.ships.drain() {
-            if let Err(e) = ship.undeclare().await {
-                tracing::warn!(ship = %id, "cannot undeclare a ship on zenoh: {e}");
+            if let Some(presence) = ship.presence {
+                if let Err(e) = presence.undeclare().await {
+                    tracing::warn!(ship = %id, "cannot undeclare a ship on zenoh: {e}");
+                }
             }
         }
     }
 
     pub async fn publish(&mut self, frame: &TickFrame) {
-        // Events first: a removed ship's last events go out before its publishers close.
+        // Events first: a removed ship's last events go out before its presence ends.
         for event in &frame.events {
             self.buf.clear();
             serde_json::to_writer(&mut self.buf, event).expect("events serialise");
-            let sent = match self.ships.get(&event.id) {
-                Some(ship) => ship.events.put(self.buf.as_slice()).await,
-                None => {
-                    self.shared
-                        .session
-                        .put(self.shared.keys.events(&event.id), self.buf.as_slice())
-                        .congestion_control(CongestionControl::Drop)
-                        .encoding(Encoding::APPLICATION_JSON)
-                        .await
-                }
-            };
+            let sent = self
+                .session
+                .put(self.keys.events(&event.id), self.buf.as_slice())
+                .congestion_control(CongestionControl::Drop)
+                .encoding(Encoding::APPLICATION_JSON)
+                .await;
             if let Err(e) = sent {
                 tracing::warn!(ship = %event.id, "cannot publish an event: {e}");
             }
         }
         for id in &frame.removed {
             self.undeclarable.remove(id);
-            if let Some(ship) = self.ships.remove(id) {
-                if let Err(e) = ship.undeclare().await {
+            if let Some(ShipKeys {
+                presence: Some(presence),
+                ..
+            }) = self.ships.remove(id)
+            {
+                if let Err(e) = presence.undeclare().await {
                     tracing::warn!(ship = %id, "cannot undeclare a removed ship: {e}");
                 }
             }
         }
+        for state in &frame.states {
+            // A key expression clone is a reference count.
+            let Some(key) = self.keys_of(&state.id).map(|ship| ship.state.clone()) else {
+                continue;
+            };
+            self.buf.clear();
+            serde_json::to_writer(&mut self.buf, state).expect("states serialise");
+            // Drop, not Block: a slow subscriber must never stall the publishing task.
+            let sent = self
+                .session
+                .put(key, self.buf.as_slice())
+                .congestion_control(CongestionControl::Drop)
+                .encoding(Encoding::APPLICATION_JSON)
+                .await;
+            if let Err(e) = sent {
+                tracing::warn!(ship = %state.id, "cannot publish a state: {e}");
+            }
+        }
+        self.declare_presence(frame).await;
+    }
+
+    /// The ship's keys, made on first sight; `None` if they cannot be (already reported).
+    fn keys_of(&mut self, id: &str) -> Option<&ShipKeys> {
+        if !self.ships.contains_key(id) {
+            if self.undeclarable.contains(id) {
+                return None;
+            }
+            match ShipKeys::new(&self.keys, id) {
+                Ok(keys) => {
+                    self.ships.insert(id.to_owned(), keys);
+                }
+                Err(e) => {
+                    tracing::error!(ship = %id, "cannot make the ship's zenoh keys: {e}");
+                    self.undeclarable.insert(id.to_owned());
+                    return None;
+                }
+            }
+        }
+        self.ships.get(id)
+    }
+
+    /// Declares the tokens of ships that have none yet, for at most the budget (and at
+    /// least one ship, so that even a slow fleet comes online).
+    async fn declare_presence(&mut self, frame: &TickFrame) {
         let declare_until = Instant::now() + self.declare_budget;
         let mut declared = 0;
         let mut waiting = 0;
-        for (slot, state) in frame.states.iter().enumerate() {
-            if !self.ships.contains_key(&state.id) {
-                // At least one declaration per frame, so even a slow fleet comes online.
-                if declared > 0 && Instant::now() >= declare_until {
-                    waiting += 1;
-                    continue;
-                }
-                declared += 1;
-                if !self.declare(&state.id, slot).await {
-                    continue;
-                }
+        for state in &frame.states {
+            let Some(ship) = self.ships.get_mut(&state.id) else {
+                continue;
+            };
+            if ship.presence.is_some() {
+                continue;
             }
-            let ship = &self.ships[&state.id];
-            ship.slot.store(slot, Ordering::Relaxed);
-            self.buf.clear();
-            serde_json::to_writer(&mut self.buf, state).expect("states serialise");
-            if let Err(e) = ship.state.put(self.buf.as_slice()).await {
-                tracing::warn!(ship = %state.id, "cannot publish a state: {e}");
+            if declared > 0 && Instant::now() >= declare_until {
+                waiting += 1;
+                continue;
+            }
+            declared += 1;
+            match Presence::declare(&self.session, &self.keys, &state.id, &self.process).await {
+                Ok(presence) => {
+                    tracing::debug!(ship = %state.id, "declared on zenoh");
+                    ship.presence = Some(presence);
+                }
+                Err(e) => {
+                    tracing::error!(ship = %state.id, "cannot declare the ship on zenoh: {e}");
+                    self.ships.remove(&state.id);
+                    self.undeclarable.insert(state.id.clone());
+                }
             }
         }
         if waiting > 0 {
@@ -129,42 +186,23 @@ impl Publishing {
         }
     }
 
-    /// Declares ship `id`; false if it cannot be (already reported).
-    async fn declare(&mut self, id: &str, slot: usize) -> bool {
-        if self.undeclarable.contains(id) {
-            return false;
-        }
-        match ShipEndpoints::declare(&self.shared, id, slot).await {
-            Ok(ship) => {
-                tracing::debug!(ship = %id, "declared on zenoh");
-                self.ships.insert(id.to_owned(), ship);
-                true
-            }
-            Err(e) => {
-                tracing::error!(ship = %id, "cannot declare the ship on zenoh: {e}");
-                self.undeclarable.insert(id.to_owned());
-                false
-            }
-        }
+    #[cfg(test)]
+    fn present(&self) -> usize {
+        self.ships.values().filter(|s| s.presence.is_some()).count()
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use tokio::sync::watch;
-
     use super::*;
-    use crate::zenoh_io::{zenoh_config, Keys, ZenohSettings};
+    use crate::zenoh_io::{zenoh_config, ZenohSettings};
 
     fn frame(tick: u64, ids: &[&str]) -> TickFrame {
-        let state: client_proto::ShipState = serde_json::from_value(serde_json::json!({
-            "id": "", "model": "m", "tick": tick, "seq": tick, "sim_time_s": 0.0,
-            "wall_time_unix_ms": 0, "lat_deg": 0.0, "lon_deg": 0.0, "x_m": 0.0, "y_m": 0.0,
-            "heading_deg": 0.0, "u_mps": 0.0, "v_mps": 0.0, "r_degps": 0.0, "speed_mps": 0.0,
-            "sog_kn": 0.0, "cog_deg": 0.0, "drift_deg": 0.0, "rudder_deg": 0.0,
-            "rudder_order_deg": 0.0, "rps": 0.0, "rps_order": 0.0, "status": "ok"
-        }))
-        .unwrap();
+        let state = client_proto::ShipState {
+            tick,
+            seq: tick,
+            ..client_proto::ShipState::at_rest("", "m")
+        };
         TickFrame {
             tick,
             states: ids
@@ -200,28 +238,24 @@ mod tests {
             ..ZenohSettings::default()
         };
         let session = zenoh::open(zenoh_config(&settings).unwrap()).await.unwrap();
-        let (requests, _queue) = std::sync::mpsc::sync_channel(1);
-        let (_latest, latest) = watch::channel(Arc::new(TickFrame::default()));
-        let shared = Shared {
-            session: session.clone(),
-            keys: Keys::new("wheelhouse").unwrap(),
-            requests,
-            latest,
-            runtime: tokio::runtime::Handle::current(),
-        };
-        let mut publishing = Publishing::new(shared, Duration::ZERO);
+        let mut publishing = Publishing::new(
+            session.clone(),
+            Keys::new("wheelhouse").unwrap(),
+            "p1",
+            Duration::ZERO,
+        );
         let ids = ["a", "b", "c"];
         for tick in 0..3 {
             publishing.publish(&frame(tick, &ids)).await;
-            assert_eq!(publishing.ships.len(), tick as usize + 1);
+            assert_eq!(publishing.present(), tick as usize + 1);
             assert_eq!(alive(&session).await, tick as usize + 1);
         }
         publishing.publish(&frame(3, &ids)).await;
-        assert_eq!(publishing.ships.len(), 3);
+        assert_eq!(publishing.present(), 3);
         let mut removal = frame(4, &["a", "c"]);
         removal.removed.push("b".into());
         publishing.publish(&removal).await;
-        assert_eq!(publishing.ships.len(), 2);
+        assert_eq!(publishing.present(), 2);
         assert_eq!(alive(&session).await, 2);
         session.close().await.unwrap();
     }

@@ -1,4 +1,5 @@
-//! Opening the Zenoh session and starting the publishing task.
+//! Opening the Zenoh session, declaring the process's endpoints and starting the
+//! publishing task.
 
 use std::sync::Arc;
 
@@ -6,25 +7,38 @@ use anyhow::Context;
 use tokio::sync::{mpsc, oneshot, watch};
 
 use super::config::zenoh_config;
+use super::directory::Directory;
 use super::environment;
 use super::handle::ZenohHandle;
+use super::helm::HelmInput;
 use super::keys::Keys;
+use super::latest_state::LatestState;
 use super::publish::{Publishing, DECLARE_BUDGET};
-use super::ship::Shared;
 use super::sink::ZenohSink;
 use super::ZenohSettings;
+use crate::access::Access;
 use crate::sim::messages::{FrameSink, Requests, TickFrame};
 
 /// Frames the publishing task may fall behind by before the loop's offers are refused.
 pub const FRAME_QUEUE: usize = 8;
 
-/// Opens the session and starts publishing the frames the returned sink is offered; helm
-/// orders go to the tick loop through `requests`, and `latest` answers state queries.
+/// What the transport needs from the rest of the server.
+pub struct ZenohInputs {
+    /// Helm orders and instructor requests go to the tick loop through it.
+    pub requests: Requests,
+    /// The latest frame, which answers state queries.
+    pub latest: watch::Receiver<Arc<TickFrame>>,
+    /// Who may steer what (the attachment `bearer <token>`).
+    pub access: Arc<Access>,
+    /// This process's id in the session, in its owner tokens.
+    pub process_id: String,
+}
+
+/// Opens the session and starts publishing the frames the returned sink is offered.
 /// Must be called within a tokio runtime (the task and the helm replies run on it).
 pub async fn start(
     settings: &ZenohSettings,
-    requests: Requests,
-    latest: watch::Receiver<Arc<TickFrame>>,
+    inputs: ZenohInputs,
 ) -> anyhow::Result<(Box<dyn FrameSink>, ZenohHandle)> {
     let keys = Keys::new(&settings.prefix)?;
     let config = zenoh_config(settings)?;
@@ -37,31 +51,75 @@ pub async fn start(
         listen = ?settings.listen,
         connect = ?settings.connect,
         prefix = %settings.prefix,
+        process = %inputs.process_id,
         "zenoh session open"
     );
+    let runtime = tokio::runtime::Handle::current();
     environment::declare(
         &session,
         keys.environment(),
-        requests.clone(),
-        latest.clone(),
-        tokio::runtime::Handle::current(),
+        inputs.requests.clone(),
+        inputs.latest.clone(),
+        runtime.clone(),
+        inputs.access.clone(),
     )
     .await
     .context("cannot declare the environment key")?;
-    let shared = Shared {
+    let directory = Directory::new(&inputs.process_id, keys.clone());
+    let watcher = directory.clone();
+    session
+        .liveliness()
+        .declare_subscriber(keys.all_owners())
+        .history(true)
+        .callback(move |sample| watcher.on_change(&sample))
+        .background()
+        .await
+        .map_err(anyhow::Error::from_boxed)
+        .context("cannot watch the ship owners")?;
+    let helm = Arc::new(HelmInput {
+        keys: keys.clone(),
         session: session.clone(),
-        keys,
-        requests,
-        latest,
-        runtime: tokio::runtime::Handle::current(),
+        requests: inputs.requests,
+        access: inputs.access,
+        directory: directory.clone(),
+        latest: inputs.latest.clone(),
+        runtime,
+    });
+    let helm_for_puts = helm.clone();
+    session
+        .declare_subscriber(keys.all_helms())
+        .callback(move |sample| helm_for_puts.on_put(sample))
+        .background()
+        .await
+        .map_err(anyhow::Error::from_boxed)
+        .context("cannot declare the helm subscriber")?;
+    session
+        .declare_queryable(keys.all_helms())
+        .callback(move |query| helm.on_query(query))
+        .background()
+        .await
+        .map_err(anyhow::Error::from_boxed)
+        .context("cannot declare the helm queryable")?;
+    let latest = LatestState {
+        keys: keys.clone(),
+        latest: inputs.latest,
     };
+    session
+        .declare_queryable(keys.all_states())
+        .callback(move |query| latest.on_query(query))
+        .background()
+        .await
+        .map_err(anyhow::Error::from_boxed)
+        .context("cannot declare the state queryable")?;
     let (frames, queue) = mpsc::channel(FRAME_QUEUE);
     let (shutdown, stop) = oneshot::channel();
-    let publishing = tokio::spawn(Publishing::new(shared, DECLARE_BUDGET).run(queue, stop));
+    let publishing = Publishing::new(session.clone(), keys, &inputs.process_id, DECLARE_BUDGET);
+    let publishing = tokio::spawn(publishing.run(queue, stop));
     let handle = ZenohHandle::new(
         session,
         settings.listen.clone(),
         settings.prefix.clone(),
+        directory,
         shutdown,
         publishing,
     );

@@ -1,0 +1,92 @@
+//! A helm command as every transport hands it to the tick loop.
+//!
+//! The same body — `{"rudder_deg", "rps"}` for the helm, or `{"heading_deg", "rps"?}` for
+//! the heading-hold autopilot — arrives over HTTP and Zenoh, so the rule that turns it
+//! into a [`Request`] lives here once: a rudder order and a heading exclude each other (a
+//! rudder order disengages the autopilot), anything else is the loop's to validate.
+
+use client_proto::{HelmAck, HelmCommand, HelmOrder, OrderSource};
+
+use super::messages::{ApiError, Reply, Request};
+
+/// The request for `command` on ship `id`.
+pub fn helm_request(
+    id: String,
+    command: HelmCommand,
+    source: OrderSource,
+    reply: Option<Reply<HelmAck>>,
+) -> Result<Request, ApiError> {
+    match command.heading_deg {
+        Some(heading_deg) => {
+            if command.rudder_deg.is_some() {
+                return Err(ApiError::new(
+                    422,
+                    "invalid_field",
+                    "`rudder_deg` and `heading_deg` exclude each other: a rudder order \
+                     disengages the autopilot",
+                    Some("rudder_deg"),
+                ));
+            }
+            Ok(Request::Autopilot {
+                id,
+                heading_deg,
+                rps: command.rps,
+                source,
+                reply,
+            })
+        }
+        None => Ok(Request::Helm {
+            id,
+            order: HelmOrder {
+                rudder_deg: command.rudder_deg,
+                rps: command.rps,
+            },
+            source,
+            reply,
+        }),
+    }
+}
+
+/// The acknowledgement as sent back: the `HelmAck`, with the autopilot's heading in
+/// `order.heading_deg` when the command engaged it.
+pub fn ack_json(ack: &HelmAck, command: &HelmCommand) -> serde_json::Value {
+    let mut json = serde_json::to_value(ack).expect("acks serialise");
+    if let Some(h) = command.heading_deg {
+        json["order"]["heading_deg"] = serde_json::json!(h);
+    }
+    json
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_heading_engages_the_autopilot_and_excludes_a_rudder_order() {
+        let heading = HelmCommand {
+            heading_deg: Some(90.0),
+            rps: Some(1.5),
+            ..HelmCommand::default()
+        };
+        let req = helm_request("a".into(), heading, OrderSource::Zenoh, None).unwrap();
+        assert!(matches!(
+            req,
+            Request::Autopilot { heading_deg, rps: Some(r), .. } if heading_deg == 90.0 && r == 1.5
+        ));
+        let both = HelmCommand {
+            rudder_deg: Some(5.0),
+            ..heading
+        };
+        let e = helm_request("a".into(), both, OrderSource::Zenoh, None).unwrap_err();
+        assert_eq!(
+            (e.status, e.body.error.field.as_deref()),
+            (422, Some("rudder_deg"))
+        );
+        let rudder = HelmCommand {
+            rudder_deg: Some(-10.0),
+            ..HelmCommand::default()
+        };
+        let req = helm_request("a".into(), rudder, OrderSource::Zenoh, None).unwrap();
+        assert!(matches!(req, Request::Helm { order, .. } if order.rudder_deg == Some(-10.0)));
+    }
+}
