@@ -7,6 +7,7 @@
 //! integrating a discontinuous rate, which keeps the rudder's arrival on its order exact
 //! whatever the step.
 
+use super::consts::GearConsts;
 use super::spec::Limits;
 
 /// Actuator limits in the units the physics uses (radians, rad/s, rps, s).
@@ -57,6 +58,19 @@ impl Actuators {
     #[inline]
     pub fn engine_decay(&self, tau: f64) -> f64 {
         libm::exp(-tau / self.engine_time_constant_s)
+    }
+}
+
+impl Actuators {
+    /// The constants of the batched integrator ([`crate::batch_step`]).
+    pub(crate) fn lane_consts(&self) -> GearConsts {
+        GearConsts {
+            max_rudder_rad: self.max_rudder_rad,
+            rudder_rate_radps: self.rudder_rate_radps,
+            rps_max_ahead: self.rps_max_ahead,
+            rps_max_astern: self.rps_max_astern,
+            engine_time_constant_s: self.engine_time_constant_s,
+        }
     }
 }
 

@@ -3,15 +3,27 @@
 //! The data ([`Fleet`]) is kept apart from the step ([`step_fleet`]), and the step takes
 //! everything it reads as arguments: the ships' models, states and orders, the shared
 //! environment, the step length and the number of steps. Ships are independent within a
-//! step, so the fleet is split across threads in contiguous chunks; each ship is always
-//! integrated by the same scalar code, so its trajectory does not depend on its index,
-//! the fleet's size or the thread count.
+//! step, so the fleet is split across threads in contiguous chunks whose boundaries fall
+//! on multiples of the lane count (each thread writes its own contiguous range of the
+//! state vector; only the cache line at a boundary is shared, and it is written once per
+//! call).
+//!
+//! Within a chunk, ships are taken four at a time into lane groups of one model family
+//! (all paper-family ships of the chunk in index order, then all MMG-standard ones); a
+//! last, partial group is padded with copies of its first ship. A group whose four ships
+//! share one `Arc<ShipModel>` broadcasts its constants, otherwise they are gathered per
+//! lane. Lanes never mix ([`crate::simd`]), so none of this — which group, which lane,
+//! which thread, the padding — changes a ship's trajectory by a bit; the fleet tests
+//! check exactly that.
 
 use std::sync::Arc;
 
+use super::batch::{EnvLanes, ModelLanes};
+use super::batch_step::{rk4_lanes, ControlLanes, StateLanes};
+use super::consts::HydroConsts;
 use super::environment::EnvironmentField;
-use super::integrator::rk4_step;
 use super::model::ShipModel;
+use super::simd::{F, LANES};
 use super::state::{Controls, Environment, ShipState};
 
 /// Structure of arrays: index `i` of every vector is ship `i`.
@@ -140,17 +152,24 @@ fn step_with(
             0,
             &mut stats.newly_frozen,
         );
+        stats.newly_frozen.sort_unstable();
         return stats;
     }
-    let chunk = n.div_ceil(threads);
+    // Chunk boundaries on whole lane groups, so that only the last chunk can end in a
+    // partial group; the calling thread takes the last chunk instead of idling.
+    let chunk = n.div_ceil(threads).div_ceil(LANES) * LANES;
     let mut per_thread: Vec<Vec<usize>> = Vec::new();
     std::thread::scope(|scope| {
-        let handles: Vec<_> = models
+        let mut parts = models
             .chunks(chunk)
             .zip(states.chunks_mut(chunk))
             .zip(controls.chunks(chunk))
             .zip(frozen.chunks_mut(chunk))
             .enumerate()
+            .collect::<Vec<_>>();
+        let (k_last, (((m_l, s_l), c_l), f_l)) = parts.pop().expect("n > 0 with threads > 1");
+        let handles: Vec<_> = parts
+            .into_iter()
             .map(|(k, (((m, s), c), f))| {
                 scope.spawn(move || {
                     let mut out = Vec::new();
@@ -159,12 +178,26 @@ fn step_with(
                 })
             })
             .collect();
+        let mut last = Vec::new();
+        step_chunk(
+            m_l,
+            s_l,
+            c_l,
+            f_l,
+            env,
+            dt,
+            steps,
+            k_last * chunk,
+            &mut last,
+        );
         per_thread = handles
             .into_iter()
             .map(|h| h.join().expect("physics threads do not panic"))
             .collect();
+        per_thread.push(last);
     });
     stats.newly_frozen = per_thread.into_iter().flatten().collect();
+    stats.newly_frozen.sort_unstable();
     stats
 }
 
@@ -180,21 +213,108 @@ fn step_chunk(
     offset: usize,
     newly_frozen: &mut Vec<usize>,
 ) {
-    for i in 0..states.len() {
-        if frozen[i] {
-            continue;
-        }
-        let mut s = states[i];
-        for k in 0..steps as usize {
-            match rk4_step(&models[i], &s, &controls[i], &env.at(k, &s), dt) {
-                Ok(next) => s = next,
-                Err(_) => {
-                    frozen[i] = true;
-                    newly_frozen.push(offset + i);
-                    break;
-                }
+    let paper = |m: &ShipModel| matches!(m.consts().hydro, HydroConsts::Paper(_));
+    for family_is_paper in [true, false] {
+        let mut group = [0usize; LANES];
+        let mut len = 0;
+        for i in 0..states.len() {
+            if frozen[i] || paper(&models[i]) != family_is_paper {
+                continue;
+            }
+            group[len] = i;
+            len += 1;
+            if len == LANES {
+                let g = Group {
+                    models,
+                    controls,
+                    idx: group,
+                    len,
+                };
+                g.step(states, frozen, env, dt, steps, offset, newly_frozen);
+                len = 0;
             }
         }
-        states[i] = s;
+        if len > 0 {
+            // Padding: copies of the group's first ship, a valid state.
+            let g0 = group[0];
+            for slot in &mut group[len..] {
+                *slot = g0;
+            }
+            let g = Group {
+                models,
+                controls,
+                idx: group,
+                len,
+            };
+            g.step(states, frozen, env, dt, steps, offset, newly_frozen);
+        }
+    }
+}
+
+/// Up to four ships of one family, by index into the chunk; lanes `len..` are padding.
+struct Group<'a> {
+    models: &'a [Arc<ShipModel>],
+    controls: &'a [Controls],
+    idx: [usize; LANES],
+    len: usize,
+}
+
+impl Group<'_> {
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &self,
+        states: &mut [ShipState],
+        frozen: &mut [bool],
+        env: &Sampler<'_>,
+        dt: f64,
+        steps: u32,
+        offset: usize,
+        newly_frozen: &mut Vec<usize>,
+    ) {
+        let idx = self.idx;
+        let first = &self.models[idx[0]];
+        let gathered;
+        let model: &ModelLanes = if idx.iter().all(|&i| Arc::ptr_eq(&self.models[i], first)) {
+            first.lanes()
+        } else {
+            gathered = ModelLanes::gather(idx.map(|i| self.models[i].consts()));
+            &gathered
+        };
+        let controls = ControlLanes::gather(idx.map(|i| &self.controls[i]));
+        let mut s = StateLanes::gather(idx.map(|i| &states[i]));
+        let uniform = match env {
+            Sampler::Uniform(e) => Some(EnvLanes::splat(e)),
+            Sampler::Field { .. } => None,
+        };
+        // Lanes still being stepped (all true to start).
+        let mut alive = F::ZERO.simd_eq(F::ZERO);
+        for k in 0..steps as usize {
+            let env_k = match &uniform {
+                Some(e) => *e,
+                None => {
+                    let e: [Environment; LANES] = std::array::from_fn(|j| env.at(k, &s.lane(j)));
+                    EnvLanes::gather([&e[0], &e[1], &e[2], &e[3]])
+                }
+            };
+            let (next, finite) = rk4_lanes(model, &s, &controls, &env_k, dt);
+            let keep = alive & finite;
+            let failed = (alive & !finite).to_bitmask();
+            if failed != 0 {
+                for j in 0..self.len {
+                    if failed & (1 << j) != 0 {
+                        frozen[idx[j]] = true;
+                        newly_frozen.push(offset + idx[j]);
+                    }
+                }
+            }
+            s = StateLanes::select(keep, &next, &s);
+            alive = keep;
+            if alive.to_bitmask() & ((1 << self.len) - 1) == 0 {
+                break;
+            }
+        }
+        for j in 0..self.len {
+            states[idx[j]] = s.lane(j);
+        }
     }
 }

@@ -6,17 +6,25 @@
 //! of its own accord, reads clocks or imports tokio, axum, zenoh or mcap, so the same
 //! inputs always give the same trajectory.
 //!
-//! Determinism is bit-for-bit across builds and CPUs: transcendental functions come from
-//! the pure-Rust `libm` crate rather than the platform's libm (glibc picks FMA or non-FMA
-//! code paths at run time), Rust never contracts `a * b + c` into a fused multiply-add on
-//! its own, and every ship is integrated by the same scalar code whatever its position in
-//! the fleet or the number of threads.
+//! Determinism is bit-for-bit for a given build target: every ship is integrated by one
+//! implementation, the batched lane code of [`batch`] and [`batch_step`] (four ships per
+//! `wide::f64x4`, a lone ship in all four lanes), whose lanes never mix, so a ship's
+//! trajectory is the same bits alone, in any lane, at any fleet index and on any thread
+//! count. Transcendental functions are `wide`'s polynomials (not the platform's libm,
+//! which glibc switches between FMA and non-FMA code at run time), and Rust never
+//! contracts `a * b + c` into a fused multiply-add on its own; on the default x86-64
+//! target (no FMA) every x86-64 CPU gives the same bits (see [`simd`]). The scalar
+//! formulation ([`reference`], the `scalar_*` methods of [`ShipModel`]) is kept as the
+//! tests' oracle and the benchmark's baseline.
 //!
 //! Layout, after rapier: [`fleet::Fleet`] holds the data of many ships and
 //! [`fleet::step_fleet`] advances it, with every input (models, controls, environment,
 //! step length) passed explicitly so that the step is testable and benchmarkable alone.
 
 pub mod actuators;
+pub mod batch;
+pub mod batch_step;
+pub mod consts;
 pub mod current;
 pub mod environment;
 pub mod equilibrium;
@@ -27,6 +35,8 @@ pub mod kinematics;
 pub mod model;
 pub mod paper;
 pub mod propeller;
+pub mod reference;
+pub mod simd;
 pub mod spec;
 pub mod standard;
 pub mod state;

@@ -1,9 +1,18 @@
 //! A compiled ship model: the data of a [`ShipSpec`] turned into the constants the force
-//! formulas need, and the derivative function the integrator calls.
+//! formulas need, and the derivative function.
+//!
+//! [`ShipModel::forces`] and [`ShipModel::derivatives`] run the batched code
+//! ([`crate::batch`]) with the ship in every lane, as the integrator does, so that the
+//! equilibrium search and the tests see the numbers the simulation integrates. The scalar
+//! formulation survives as [`ShipModel::scalar_derivatives_at`], the oracle of the tests
+//! and the baseline of the benchmark.
 
 use super::actuators::Actuators;
+use super::batch::{self, EnvLanes, HelmLanes, ModelLanes, MotionLanes, StageInputs};
+use super::consts::{HydroConsts, ModelConsts, WindConsts};
 use super::kinematics::{Helm, Motion};
 use super::paper::{Forces, PaperModel};
+use super::simd::splat;
 use super::spec::{Family, ShipSpec, SpecError};
 use super::standard::StandardModel;
 use super::state::Environment;
@@ -16,12 +25,23 @@ enum Hydro {
 }
 
 /// One ship type, ready to integrate. Many ships share one model.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct ShipModel {
     pub spec: ShipSpec,
     pub actuators: Actuators,
     hydro: Hydro,
     wind: Option<WindModel>,
+    /// The batched code's constants, and the same broadcast to four lanes for the
+    /// single-ship path.
+    consts: ModelConsts,
+    lanes: ModelLanes,
+}
+
+/// Everything else in a model is computed from its spec.
+impl PartialEq for ShipModel {
+    fn eq(&self, other: &Self) -> bool {
+        self.spec == other.spec
+    }
 }
 
 /// Index of each component in the integrated vector `[x, y, ψ, u, v, r]`.
@@ -42,11 +62,24 @@ impl ShipModel {
             .windage
             .as_ref()
             .map(|w| WindModel::new(w, spec.particulars.beam_m));
+        let actuators = Actuators::from_limits(&spec.limits);
+        let consts = ModelConsts {
+            gear: actuators.lane_consts(),
+            wind: wind
+                .as_ref()
+                .map_or(WindConsts::default(), |w| w.lane_consts()),
+            hydro: match &hydro {
+                Hydro::Paper(m) => HydroConsts::Paper(m.lane_consts()),
+                Hydro::Standard(m) => HydroConsts::Standard(m.lane_consts()),
+            },
+        };
         Ok(ShipModel {
-            actuators: Actuators::from_limits(&spec.limits),
+            actuators,
             spec,
             hydro,
             wind,
+            lanes: ModelLanes::splat(&consts),
+            consts,
         })
     }
 
@@ -74,10 +107,21 @@ impl ShipModel {
         }
     }
 
-    /// The wind's force on the ship (`None` without windage or wind): the apparent wind is
-    /// the true wind less the ship's velocity over the ground, in body axes.
+    /// The batched code's constants of this model.
+    pub(crate) fn consts(&self) -> &ModelConsts {
+        &self.consts
+    }
+
+    /// The same broadcast to four lanes.
+    pub(crate) fn lanes(&self) -> &ModelLanes {
+        &self.lanes
+    }
+
+    /// Scalar reference: the wind's force on the ship (`None` without windage or wind):
+    /// the apparent wind is the true wind less the ship's velocity over the ground, in
+    /// body axes.
     #[inline]
-    pub fn wind_forces(
+    pub fn scalar_wind_forces(
         &self,
         u: f64,
         v: f64,
@@ -101,15 +145,32 @@ impl ShipModel {
         })
     }
 
-    /// Hydrodynamic forces (X, Y, N) for through-water velocities and actuator positions.
+    /// Hydrodynamic forces (X, Y, N) for through-water velocities and actuator positions
+    /// (the batched code, the ship in every lane).
     pub fn forces(&self, u: f64, v: f64, r: f64, delta: f64, n: f64) -> Forces {
+        let f = batch::forces(
+            &self.lanes.hydro,
+            &MotionLanes::new(splat(u), splat(v), splat(r)),
+            &HelmLanes::new(splat(delta)),
+            splat(n),
+        );
+        Forces {
+            x: f.x.as_array()[0],
+            y: f.y.as_array()[0],
+            n: f.n.as_array()[0],
+        }
+    }
+
+    /// Scalar reference of [`Self::forces`].
+    pub fn scalar_forces(&self, u: f64, v: f64, r: f64, delta: f64, n: f64) -> Forces {
         match &self.hydro {
             Hydro::Paper(m) => m.forces(u, v, r, delta, n),
             Hydro::Standard(m) => m.forces(u, v, r, delta, n),
         }
     }
 
-    /// d/dt of `[x, y, ψ, u, v, r]` for rudder angle `delta` and revolutions `n`.
+    /// d/dt of `[x, y, ψ, u, v, r]` for rudder angle `delta` and revolutions `n` (the
+    /// batched code, the ship in every lane).
     pub fn derivatives(
         &self,
         s: &[f64; STATE_LEN],
@@ -117,13 +178,21 @@ impl ShipModel {
         n: f64,
         env: &Environment,
     ) -> [f64; STATE_LEN] {
-        self.derivatives_at(s, libm::sincos(s[2]), &Helm::new(delta), n, env)
+        let y = s.map(splat);
+        let (sin_psi, cos_psi) = y[2].sin_cos();
+        let k = StageInputs {
+            sin_psi,
+            cos_psi,
+            helm: HelmLanes::new(splat(delta)),
+            n: splat(n),
+        };
+        batch::derivatives(&self.lanes, &y, &k, &EnvLanes::splat(env)).map(|d| d.as_array()[0])
     }
 
-    /// [`Self::derivatives`] with the heading's sine and cosine and the rudder's given,
-    /// which the integrator computes more cheaply than one call per stage.
+    /// Scalar reference of [`Self::derivatives`], with the heading's sine and cosine and
+    /// the rudder's given.
     #[inline]
-    pub fn derivatives_at(
+    pub fn scalar_derivatives_at(
         &self,
         s: &[f64; STATE_LEN],
         (sin_psi, cos_psi): (f64, f64),
@@ -133,7 +202,7 @@ impl ShipModel {
     ) -> [f64; STATE_LEN] {
         let [_, _, _, u, v, r] = *s;
         let motion = Motion::new(u, v, r);
-        let external = self.wind_forces(u, v, sin_psi, cos_psi, env);
+        let external = self.scalar_wind_forces(u, v, sin_psi, cos_psi, env);
         let acc = match &self.hydro {
             Hydro::Paper(m) => m.accelerations(&motion, helm, n, external.as_ref()),
             Hydro::Standard(m) => m.accelerations(&motion, helm, n, external.as_ref()),

@@ -26,6 +26,7 @@
 //! revolutions use the minimal defined model of mmg-notes §4.4, whose constants live in
 //! the ship file's `[low_speed]` table.
 
+use super::consts::{flag, PaperConsts};
 use super::kinematics::{clamp_abs, saturated_ratio, yaw_rate_split, Helm, Motion};
 use super::propeller::Propeller;
 use super::spec::{GammaRule, LowSpeed, PaperCoefficients, Particulars, SlipForm};
@@ -326,5 +327,70 @@ impl PaperModel {
 
     pub fn density(&self) -> f64 {
         self.rho
+    }
+
+    /// The constants of the batched formulas ([`crate::batch`]), folded as the formulas
+    /// above combine them.
+    pub(crate) fn lane_consts(&self) -> PaperConsts {
+        let c = &self.c;
+        let p = &self.propeller;
+        PaperConsts {
+            x_uu: c.x_uu,
+            x_bb: c.x_bb,
+            x_br: c.x_br,
+            x_rr: c.x_rr,
+            x_bbbb: c.x_bbbb,
+            y_b: c.y_b,
+            y_r: c.y_r,
+            y_bb: c.y_bb,
+            y_rr: c.y_rr,
+            y_bbr: c.y_bbr,
+            y_brr: c.y_brr,
+            n_b: c.n_b,
+            n_r: c.n_r,
+            n_bb: c.n_bb,
+            n_rr: c.n_rr,
+            n_bbr: c.n_bbr,
+            n_brr: c.n_brr,
+            one_w_p0: 1.0 - c.w_p0,
+            x_p_l: c.x_p * self.length,
+            tau: c.tau,
+            c_p: c.c_p,
+            rudder_x: -(1.0 - c.t_r),
+            rudder_y: -(1.0 + c.a_h),
+            rudder_n: -(c.x_r + c.a_h * c.x_h) * self.length,
+            l_r: c.l_r,
+            gamma_port: c.gamma_port,
+            gamma_stbd: c.gamma_stbd,
+            pitch_m: c.pitch_m,
+            c_stbd: c.c_stbd,
+            c_port: c.c_port,
+            slip_propeller_inflow: flag(c.slip == SlipForm::PropellerInflow),
+            gamma_by_inflow: flag(c.gamma_rule == GammaRule::InflowSign),
+            rudder_inflow_u2: flag(c.rudder_inflow_u2),
+            length: self.length,
+            half_rho_l_d: self.half_rho_l_d,
+            half_rho_l2_d: self.half_rho_l2_d,
+            inv_surge_mass: self.inv_surge_mass,
+            inv_sway_mass: self.inv_sway_mass,
+            inv_yaw_inertia: self.inv_yaw_inertia,
+            surge_mass: self.surge_mass,
+            sway_mass: self.sway_mass,
+            rudder_wake_ratio: self.rudder_wake_ratio,
+            k0: p.k[0],
+            k1: p.k[1],
+            k2: p.k[2],
+            thrust_scale: p.thrust_scale,
+            inv_diameter: p.inv_diameter,
+            inv_diameter2: p.inv_diameter2,
+            astern_ratio: p.astern_ratio,
+            rudder_scale: self.rudder_scale,
+            rudder_scale_astern: self.reversed_flow_factor * self.rudder_scale,
+            eta: self.eta,
+            wake_arg_max: self.wake_arg_max,
+            max_drift_rad: self.max_drift_rad,
+            max_yaw_rate: self.max_yaw_rate,
+            crossflow_cd: self.crossflow_cd,
+        }
     }
 }

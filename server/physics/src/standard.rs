@@ -17,6 +17,7 @@
 //! yaw beyond that is damped by cross-flow drag, as for the paper's model. Astern and reversed revolutions use the minimal
 //! model of mmg-notes §4.4, as for the paper's model.
 
+use super::consts::StandardConsts;
 use super::kinematics::{clamp_abs, saturated_ratio, yaw_rate_split, Helm, Motion};
 use super::paper::Forces;
 use super::propeller::Propeller;
@@ -253,6 +254,72 @@ impl StandardModel {
             x: -(1.0 - c.t_r) * f_n * sin_d,
             y: -(1.0 + c.a_h) * f_n * cos_d,
             n: -(c.x_r + c.a_h * c.x_h) * self.length * f_n * cos_d,
+        }
+    }
+
+    /// The constants of the batched formulas ([`crate::batch`]), folded as the formulas
+    /// above combine them.
+    pub(crate) fn lane_consts(&self) -> StandardConsts {
+        let c = &self.c;
+        let p = &self.propeller;
+        let a = &self.inv_sway_yaw;
+        StandardConsts {
+            minus_r_0: -c.r_0,
+            x_vv: c.x_vv,
+            x_vr: c.x_vr,
+            x_rr: c.x_rr,
+            x_vvvv: c.x_vvvv,
+            y_v: c.y_v,
+            y_r: c.y_r,
+            y_vvv: c.y_vvv,
+            y_vvr: c.y_vvr,
+            y_vrr: c.y_vrr,
+            y_rrr: c.y_rrr,
+            n_v: c.n_v,
+            n_r: c.n_r,
+            n_vvv: c.n_vvv,
+            n_vvr: c.n_vvr,
+            n_vrr: c.n_vrr,
+            n_rrr: c.n_rrr,
+            one_w_p0: 1.0 - c.w_p0,
+            minus_c_1: -c.c_1,
+            c_2_plus_m1: c.c_2_plus - 1.0,
+            c_2_minus_m1: c.c_2_minus - 1.0,
+            x_p: c.x_p,
+            l_r: c.l_r,
+            gamma_r_plus: c.gamma_r_plus,
+            gamma_r_minus: c.gamma_r_minus,
+            kappa: c.kappa,
+            epsilon: c.epsilon,
+            rudder_x: -(1.0 - c.t_r),
+            rudder_y: -(1.0 + c.a_h),
+            rudder_n: -(c.x_r + c.a_h * c.x_h) * self.length,
+            length: self.length,
+            diameter: self.diameter,
+            half_rho_l_d: self.half_rho_l_d,
+            half_rho_l2_d: self.half_rho_l2_d,
+            sway_mass: self.sway_mass,
+            surge_mass: self.surge_mass,
+            inv_surge_mass: self.inv_surge_mass,
+            x_g_m: self.x_g * self.mass,
+            inv_00: a[0][0],
+            inv_01: a[0][1],
+            inv_10: a[1][0],
+            inv_11: a[1][1],
+            k0: p.k[0],
+            k1: p.k[1],
+            k2: p.k[2],
+            thrust_scale: p.thrust_scale,
+            inv_diameter: p.inv_diameter,
+            inv_diameter2: p.inv_diameter2,
+            astern_ratio: p.astern_ratio,
+            rudder_scale: self.rudder_scale,
+            rudder_scale_astern: self.reversed_flow_factor * self.rudder_scale,
+            eta: self.eta,
+            one_eta: 1.0 - self.eta,
+            max_drift_sin: self.max_drift_sin,
+            max_yaw_rate: self.max_yaw_rate,
+            crossflow_cd: self.crossflow_cd,
         }
     }
 }

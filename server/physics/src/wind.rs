@@ -21,6 +21,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::consts::WindConsts;
+
 /// Density of air, kg/m³ (ISA sea level).
 pub const AIR_DENSITY: f64 = 1.225;
 
@@ -149,6 +151,28 @@ impl WindModel {
             x: self.x_scale * c_x * u2,
             y: -side * self.y_scale * c_y * u2,
             n: -side * self.n_scale * c_n * u2,
+        }
+    }
+}
+
+impl WindModel {
+    /// The constants of the batched formulas ([`crate::batch`]).
+    pub(crate) fn lane_consts(&self) -> WindConsts {
+        WindConsts {
+            present: 1.0,
+            c_over_l: self.c_over_l,
+            c_cf: self.c_cf,
+            head_lf: self.head.c_lf,
+            head_xli: self.head.c_xli,
+            head_alf: self.head.c_alf,
+            head_yli: self.head.c_yli,
+            stern_lf: self.stern.c_lf,
+            stern_xli: self.stern.c_xli,
+            stern_alf: self.stern.c_alf,
+            stern_yli: self.stern.c_yli,
+            x_scale: self.x_scale,
+            y_scale: self.y_scale,
+            n_scale: self.n_scale,
         }
     }
 }

@@ -1,0 +1,238 @@
+//! One classical RK4 step of four ships at once: the production form of the integrator
+//! ([`crate::integrator`] keeps the single-ship entry point, which runs this with the
+//! ship in every lane; [`crate::reference`] keeps the scalar formulation as the oracle).
+//!
+//! As in the scalar step, the orders are held over the step and the actuators are
+//! evaluated in closed form at each stage's time (see [`crate::actuators`]). Costly parts
+//! that the scalar code skips when they are not needed (the engine lag's exponential when
+//! the revolutions stand on their order, a second rudder sine when the rudder does not
+//! move, the library sine for a large heading change) are computed when *any* lane needs
+//! them and selected per lane, so each lane's value is the same whichever its neighbours.
+
+use super::batch::{derivatives, EnvLanes, HelmLanes, ModelLanes, StageInputs};
+use super::simd::{all_finite, clamp, sel, splat, F};
+
+/// Four ships' state, one lane each (the fields of [`crate::ShipState`]).
+#[derive(Debug, Clone, Copy)]
+pub struct StateLanes {
+    pub x: F,
+    pub y: F,
+    pub psi: F,
+    pub u: F,
+    pub v: F,
+    pub r: F,
+    pub rudder: F,
+    pub rps: F,
+}
+
+impl StateLanes {
+    pub fn gather(s: [&crate::ShipState; 4]) -> Self {
+        let g = |f: fn(&crate::ShipState) -> f64| F::new([f(s[0]), f(s[1]), f(s[2]), f(s[3])]);
+        StateLanes {
+            x: g(|s| s.x_m),
+            y: g(|s| s.y_m),
+            psi: g(|s| s.psi_rad),
+            u: g(|s| s.u_mps),
+            v: g(|s| s.v_mps),
+            r: g(|s| s.r_radps),
+            rudder: g(|s| s.rudder_rad),
+            rps: g(|s| s.rps),
+        }
+    }
+
+    /// Lane `i` as a ship state.
+    pub fn lane(&self, i: usize) -> crate::ShipState {
+        crate::ShipState {
+            x_m: self.x.as_array()[i],
+            y_m: self.y.as_array()[i],
+            psi_rad: self.psi.as_array()[i],
+            u_mps: self.u.as_array()[i],
+            v_mps: self.v.as_array()[i],
+            r_radps: self.r.as_array()[i],
+            rudder_rad: self.rudder.as_array()[i],
+            rps: self.rps.as_array()[i],
+        }
+    }
+
+    /// `if mask { a } else { b }` lane by lane.
+    pub fn select(mask: F, a: &Self, b: &Self) -> Self {
+        StateLanes {
+            x: sel(mask, a.x, b.x),
+            y: sel(mask, a.y, b.y),
+            psi: sel(mask, a.psi, b.psi),
+            u: sel(mask, a.u, b.u),
+            v: sel(mask, a.v, b.v),
+            r: sel(mask, a.r, b.r),
+            rudder: sel(mask, a.rudder, b.rudder),
+            rps: sel(mask, a.rps, b.rps),
+        }
+    }
+}
+
+/// Four ships' orders (the fields of [`crate::Controls`]).
+#[derive(Debug, Clone, Copy)]
+pub struct ControlLanes {
+    pub rudder_order: F,
+    pub rps_order: F,
+}
+
+impl ControlLanes {
+    pub fn gather(c: [&crate::Controls; 4]) -> Self {
+        ControlLanes {
+            rudder_order: F::new([
+                c[0].rudder_order_rad,
+                c[1].rudder_order_rad,
+                c[2].rudder_order_rad,
+                c[3].rudder_order_rad,
+            ]),
+            rps_order: F::new([
+                c[0].rps_order,
+                c[1].rps_order,
+                c[2].rps_order,
+                c[3].rps_order,
+            ]),
+        }
+    }
+}
+
+/// Advances four ships by `dt` seconds. Returns the new states and the mask of lanes
+/// whose new state is finite; a lane that is not keeps nothing of its result (the caller
+/// keeps the previous state, as [`crate::StepError`] says).
+#[inline]
+pub fn rk4_lanes(
+    model: &ModelLanes,
+    s: &StateLanes,
+    c: &ControlLanes,
+    env: &EnvLanes,
+    dt: f64,
+) -> (StateLanes, F) {
+    let gear = &model.gear;
+    let half = splat(0.5 * dt);
+    let dt_v = splat(dt);
+
+    // Actuators in closed form (`Actuators::rudder_at`, `rps_at`).
+    let rps_order = clamp(c.rps_order, gear.rps_max_astern, gear.rps_max_ahead);
+    let target = clamp(c.rudder_order, -gear.max_rudder_rad, gear.max_rudder_rad);
+    let delta_0 = s.rudder;
+    let rudder_at = |tau: F| {
+        let travel = gear.rudder_rate_radps * tau;
+        let gap = target - delta_0;
+        sel(
+            gap.abs().simd_le(travel),
+            target,
+            sel(gap.simd_gt(F::ZERO), delta_0 + travel, delta_0 - travel),
+        )
+    };
+    let delta_half = rudder_at(half);
+    let delta_1 = rudder_at(dt_v);
+    let settled = s.rps.simd_eq(rps_order);
+    let (n_0, n_half, n_1) = if settled.all() {
+        (rps_order, rps_order, rps_order)
+    } else {
+        let decay = |tau: F| (-tau / gear.engine_time_constant_s).exp();
+        let rps_at = |d: F| sel(settled, rps_order, rps_order + (s.rps - rps_order) * d);
+        (
+            sel(settled, rps_order, s.rps),
+            rps_at(decay(half)),
+            rps_at(decay(dt_v)),
+        )
+    };
+
+    let y0 = [s.x, s.y, s.psi, s.u, s.v, s.r];
+    // One sine and cosine per distinct rudder angle (equal angles give equal bits, so
+    // reusing them is exact), and the heading's stages rotated from the step's start.
+    let helm_0 = HelmLanes::new(delta_0);
+    let helm_half = if delta_half.simd_eq(delta_0).all() {
+        helm_0
+    } else {
+        HelmLanes::new(delta_half)
+    };
+    let helm_1 = if delta_1.simd_eq(delta_half).all() {
+        helm_half
+    } else {
+        HelmLanes::new(delta_1)
+    };
+    let (sin_psi, cos_psi) = s.psi.sin_cos();
+    let stage = |sc: (F, F), helm: HelmLanes, n: F| StageInputs {
+        sin_psi: sc.0,
+        cos_psi: sc.1,
+        helm,
+        n,
+    };
+    let k1 = derivatives(model, &y0, &stage((sin_psi, cos_psi), helm_0, n_0), env);
+    let k2 = derivatives(
+        model,
+        &axpy(&y0, half, &k1),
+        &stage(rotated(sin_psi, cos_psi, half * k1[2]), helm_half, n_half),
+        env,
+    );
+    let k3 = derivatives(
+        model,
+        &axpy(&y0, half, &k2),
+        &stage(rotated(sin_psi, cos_psi, half * k2[2]), helm_half, n_half),
+        env,
+    );
+    let k4 = derivatives(
+        model,
+        &axpy(&y0, dt_v, &k3),
+        &stage(rotated(sin_psi, cos_psi, dt_v * k3[2]), helm_1, n_1),
+        env,
+    );
+    let sixth = splat(dt / 6.0);
+    let two = splat(2.0);
+    let mut y = [F::ZERO; 6];
+    for i in 0..6 {
+        y[i] = y0[i] + sixth * (k1[i] + two * k2[i] + two * k3[i] + k4[i]);
+    }
+    let next = StateLanes {
+        x: y[0],
+        y: y[1],
+        psi: y[2],
+        u: y[3],
+        v: y[4],
+        r: y[5],
+        rudder: delta_1,
+        rps: n_1,
+    };
+    let finite = all_finite(&[y[0], y[1], y[2], y[3], y[4], y[5], delta_1, n_1]);
+    (next, finite)
+}
+
+/// (sin, cos) of ψ + Δ from those of ψ (see the scalar `rotated` in
+/// [`crate::reference`]): short Taylor series for |Δ| ≤ 0.1, exact to well below an ulp
+/// there (truncation < 3·10⁻¹⁹); larger changes, from extreme states, take `sin_cos`.
+#[inline(always)]
+fn rotated(sin_psi: F, cos_psi: F, delta: F) -> (F, F) {
+    let one = F::ONE;
+    let d2 = delta * delta;
+    // Multiplications by the reciprocals (constant-folded) rather than divisions.
+    let mut s = delta
+        * (one
+            - d2 * splat(1.0 / 6.0)
+                * (one
+                    - d2 * splat(1.0 / 20.0)
+                        * (one - d2 * splat(1.0 / 42.0) * (one - d2 * splat(1.0 / 72.0)))));
+    let mut c = one
+        - d2 * splat(0.5)
+            * (one
+                - d2 * splat(1.0 / 12.0)
+                    * (one
+                        - d2 * splat(1.0 / 30.0)
+                            * (one - d2 * splat(1.0 / 56.0) * (one - d2 * splat(1.0 / 90.0)))));
+    let big = delta.abs().simd_gt(splat(0.1));
+    if big.any() {
+        let (bs, bc) = delta.sin_cos();
+        s = sel(big, bs, s);
+        c = sel(big, bc, c);
+    }
+    (sin_psi * c + cos_psi * s, cos_psi * c - sin_psi * s)
+}
+
+#[inline(always)]
+fn axpy(y: &[F; 6], h: F, k: &[F; 6]) -> [F; 6] {
+    let mut out = [F::ZERO; 6];
+    for i in 0..6 {
+        out[i] = y[i] + h * k[i];
+    }
+    out
+}
