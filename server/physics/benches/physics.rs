@@ -1,5 +1,7 @@
-//! Criterion benchmarks of the physics: one RK4 step of each built-in model, and one step
-//! of a 10 000-ship fleet on one thread and on every core.
+//! Criterion benchmarks of the physics: one RK4 step of each built-in model (the ship alone
+//! in a padded lane group, as the simulation runs it, and the old scalar integrator kept in
+//! `reference`), and one step of a 10 000-ship fleet of each model and of all four mixed,
+//! on one and two threads, against the scalar integrator ship after ship.
 //!
 //! Run with `cargo bench -p wheelhouse-physics`. Figures are per ship-step; compare ratios
 //! and medians, the build machines are shared and noisy.
@@ -7,8 +9,11 @@
 use std::hint::black_box;
 use std::sync::Arc;
 
-use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+use std::time::Duration;
+
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use wheelhouse_physics::equilibrium::steady_surge_speed;
+use wheelhouse_physics::reference;
 use wheelhouse_physics::{
     rk4_step, step_fleet, Controls, Environment, Fleet, ShipModel, ShipSpec, ShipState,
     DEFAULT_DT_S,
@@ -63,18 +68,28 @@ fn turning_state(m: &ShipModel) -> (ShipState, Controls) {
 fn single_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("rk4_step");
     group.throughput(Throughput::Elements(1));
+    group.measurement_time(Duration::from_secs(3));
+    group.warm_up_time(Duration::from_secs(1));
     for (id, text) in PRESETS {
         let m = model(text);
         let (s, ctl) = turning_state(&m);
+        // The production path: the ship alone in a padded lane group.
         group.bench_function(id, |b| {
             b.iter(|| rk4_step(&m, black_box(&s), &ctl, &Environment::CALM, DEFAULT_DT_S))
+        });
+        // The old scalar integrator, kept as the reference: the baseline of the ratios.
+        group.bench_function(format!("{id}/scalar_reference"), |b| {
+            b.iter(|| {
+                reference::rk4_step(&m, black_box(&s), &ctl, &Environment::CALM, DEFAULT_DT_S)
+            })
         });
     }
     group.finish();
 }
 
-fn fleet_of(n: usize) -> Fleet {
-    let models: Vec<_> = PRESETS.iter().map(|(_, t)| model(t)).collect();
+const SHIPS: usize = 10_000;
+
+fn fleet_of(models: &[Arc<ShipModel>], n: usize) -> Fleet {
     let mut fleet = Fleet::default();
     for i in 0..n {
         let m = models[i % models.len()].clone();
@@ -84,19 +99,50 @@ fn fleet_of(n: usize) -> Fleet {
     fleet
 }
 
+/// 10 000 ships of one model (and of all four, interleaved, so that every lane group
+/// gathers its constants), one RK4 step per iteration; criterion's element rate is ship-
+/// steps per second. The fleet carries on turning from iteration to iteration.
 fn fleet_step(c: &mut Criterion) {
-    const SHIPS: usize = 10_000;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut group = c.benchmark_group("fleet_10000");
     group.throughput(Throughput::Elements(SHIPS as u64));
     group.sample_size(30);
-    for t in [1, threads] {
-        group.bench_function(format!("threads_{t}"), |b| {
-            b.iter_batched_ref(
-                || fleet_of(SHIPS),
-                |f| step_fleet(f, &Environment::CALM, DEFAULT_DT_S, 1, t),
-                BatchSize::LargeInput,
-            )
+    group.measurement_time(Duration::from_secs(3));
+    group.warm_up_time(Duration::from_secs(1));
+    let mut cases: Vec<(String, Vec<Arc<ShipModel>>)> = PRESETS
+        .iter()
+        .map(|(id, t)| (id.to_string(), vec![model(t)]))
+        .collect();
+    cases.push((
+        "mixed".into(),
+        PRESETS.iter().map(|(_, t)| model(t)).collect(),
+    ));
+    for (id, models) in &cases {
+        let mut thread_counts = vec![1, 2];
+        if threads > 2 {
+            thread_counts.push(threads);
+        }
+        for t in thread_counts {
+            let mut fleet = fleet_of(models, SHIPS);
+            group.bench_function(format!("{id}/threads_{t}"), |b| {
+                b.iter(|| step_fleet(&mut fleet, &Environment::CALM, DEFAULT_DT_S, 1, t))
+            });
+        }
+        // The old path: the scalar integrator ship after ship, one thread.
+        let mut fleet = fleet_of(models, SHIPS);
+        group.bench_function(format!("{id}/scalar_reference"), |b| {
+            b.iter(|| {
+                for i in 0..fleet.len() {
+                    let next = reference::rk4_step(
+                        &fleet.models[i],
+                        &fleet.states[i],
+                        &fleet.controls[i],
+                        &Environment::CALM,
+                        DEFAULT_DT_S,
+                    );
+                    fleet.states[i] = next.expect("finite");
+                }
+            })
         });
     }
     group.finish();
