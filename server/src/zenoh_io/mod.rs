@@ -18,6 +18,8 @@ mod ship;
 mod sink;
 mod start;
 
+use std::path::PathBuf;
+
 use serde::{Deserialize, Serialize};
 
 pub use config::zenoh_config;
@@ -43,6 +45,20 @@ pub struct ZenohSettings {
     /// endpoints are used.
     pub multicast_scouting: bool,
     pub gossip_scouting: bool,
+    /// This server's own user name for Zenoh's user/password authentication, presented
+    /// when it connects to another peer or a router. Give `password` with it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub user: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub password: Option<String>,
+    /// A file of accepted `user:password` lines, one a line: with it, a session that
+    /// connects to this server must authenticate as one of them or is refused.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub dictionary_file: Option<PathBuf>,
+    /// A Zenoh JSON5 configuration (e.g. an `access_control` section) loaded first; the
+    /// settings above are applied on top of it and win for every key they set.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub config_file: Option<PathBuf>,
 }
 
 impl Default for ZenohSettings {
@@ -55,6 +71,10 @@ impl Default for ZenohSettings {
             prefix: "wheelhouse".into(),
             multicast_scouting: false,
             gossip_scouting: false,
+            user: None,
+            password: None,
+            dictionary_file: None,
+            config_file: None,
         }
     }
 }
