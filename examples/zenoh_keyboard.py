@@ -186,6 +186,8 @@ def main():
         p.error("--user and --password go together")
 
     scripted = a.keys is not None or not sys.stdin.isatty()
+    if not scripted:
+        print(__doc__.split("\n\n")[2], flush=True)  # the keys, before the state line
     ship = Ship()
     base = f"{a.prefix}/ships/{a.ship}"
     try:
@@ -222,7 +224,6 @@ def main():
         if not ship.first_state.wait(a.timeout):
             sys.exit(f"no state of ship {a.ship!r} on {base}/state within {a.timeout} s")
         if not scripted:
-            print(__doc__.split("\n\n")[2], flush=True)
             try:
                 read_keys_from_terminal(send)
             except KeyboardInterrupt:
