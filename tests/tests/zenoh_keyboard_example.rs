@@ -150,6 +150,19 @@ async fn the_keyboard_client_steers_a_ship_over_zenoh() {
         "{rps} after {rps0}: {after}"
     );
 
+    // `h` engages the heading-hold autopilot on the present heading; the state says so.
+    let out = run(&as_strs(&args(&["--keys", "h"])), "").await;
+    assert!(out.status.success(), "{}", shown(&out));
+    let after = read().await;
+    assert_eq!(after["autopilot"]["engaged"], true, "{after}");
+    assert!(after["autopilot"]["heading_deg"].is_number(), "{after}");
+    // A rudder key disengages it again.
+    let out = run(&as_strs(&args(&["--keys", "0"])), "").await;
+    assert!(out.status.success(), "{}", shown(&out));
+    let after = read().await;
+    assert_eq!(after["autopilot"]["engaged"], false, "{after}");
+    assert_eq!(after["rudder_order_deg"], 0.0, "{after}");
+
     // Without the login the server refuses the session: a clear message, a failure exit.
     let out = run(&[SHIP, "--connect", &endpoint, "--keys", "a"], "").await;
     assert!(!out.status.success(), "{}", shown(&out));
@@ -158,7 +171,7 @@ async fn the_keyboard_client_steers_a_ship_over_zenoh() {
         "{}",
         shown(&out)
     );
-    assert_eq!(read().await["rudder_order_deg"], 10.0);
+    assert_eq!(read().await["rudder_order_deg"], 0.0);
 
     running.shutdown().await.unwrap();
     let _ = std::fs::remove_dir_all(&dir);
