@@ -32,6 +32,9 @@ enum Command {
     Inspect(cli::inspect::InspectArgs),
     /// Write a well-formed copy of a damaged recording.
     Recover(cli::recover::RecoverArgs),
+    /// Measure performance: physics, server under load, helm latency, start-up, growth.
+    #[command(subcommand)]
+    Bench(cli::bench::BenchCommand),
 }
 
 fn main() -> std::process::ExitCode {
@@ -45,6 +48,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Replay(args)) => cli::replay::run(args),
         Some(Command::Inspect(args)) => cli::inspect::run(args),
         Some(Command::Recover(args)) => cli::recover::run(args),
+        Some(Command::Bench(cmd)) => cli::bench::run(cmd),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,5 +1,6 @@
 //! The `wheelhouse` command line: one module per subcommand.
 
+pub mod bench;
 pub mod inspect;
 pub mod manoeuvre;
 pub mod recover;

@@ -25,6 +25,9 @@ use super::session::{unix_ms_now, Session};
 use super::settings::SessionSettings;
 use crate::ships::ShipRegistry;
 
+mod lateness;
+pub use lateness::{LatenessHistogram, LatenessSnapshot};
+
 /// Log lines about late ticks or refused frames come at most this often, each saying how
 /// many it stands for.
 const LOG_INTERVAL: Duration = Duration::from_secs(5);
@@ -106,6 +109,8 @@ impl Simulation {
             tick: AtomicU64::new(0),
             late_ticks: AtomicU64::new(0),
             requests: AtomicU64::new(0),
+            lateness: LatenessHistogram::default(),
+            busy_ns: AtomicU64::new(0),
             sinks: sinks
                 .iter()
                 .map(|s| SinkCounters {
@@ -157,6 +162,10 @@ pub struct SimStats {
     tick: AtomicU64,
     late_ticks: AtomicU64,
     requests: AtomicU64,
+    /// How late every tick started (zero when on time), for benchmarks and monitoring.
+    lateness: LatenessHistogram,
+    /// Wall time spent advancing the session and offering frames, summed over ticks.
+    busy_ns: AtomicU64,
     sinks: Vec<SinkCounters>,
 }
 
@@ -195,6 +204,16 @@ impl SimStats {
 
     pub fn late_ticks(&self) -> u64 {
         self.late_ticks.load(Ordering::Relaxed)
+    }
+
+    /// How late each tick started: a histogram over every tick run so far.
+    pub fn lateness(&self) -> &LatenessHistogram {
+        &self.lateness
+    }
+
+    /// Wall time the loop has spent working (advancing and handing out frames), in ns.
+    pub fn busy_ns(&self) -> u64 {
+        self.busy_ns.load(Ordering::Relaxed)
     }
 
     pub fn snapshot(&self) -> StatsSnapshot {
@@ -332,6 +351,9 @@ impl TickLoop {
                 }
             }
             let now = Instant::now();
+            self.stats
+                .lateness
+                .record(now.saturating_duration_since(deadline));
             let late = now
                 .checked_duration_since(deadline)
                 .filter(|late| *late > period / 10);
@@ -351,6 +373,8 @@ impl TickLoop {
             self.stats.tick.store(frame.tick, Ordering::Relaxed);
             self.latest.send_replace(frame.clone());
             self.offer(&frame);
+            let busy = u64::try_from(now.elapsed().as_nanos()).unwrap_or(u64::MAX);
+            self.stats.busy_ns.fetch_add(busy, Ordering::Relaxed);
             if last {
                 return frame;
             }

@@ -1,0 +1,479 @@
+//! `wheelhouse bench server`: a real server under load, measured from the outside.
+//!
+//! It starts the server in this process (recording on, Zenoh publishing on, HTTP on a
+//! free loopback port) with `--ships` ships, spawns this same binary as `bench subscriber`
+//! in another process to receive every state over Zenoh, and waits until that subscriber
+//! has received a state of every ship: Zenoh declares each ship's publisher one by one
+//! within a time budget per frame, so a large fleet comes online over many ticks, and a
+//! window measured before then would flatter the publishing cost. After `--warmup` seconds
+//! more it measures a window of `--seconds`: tick lateness (the loop's own histogram),
+//! states recorded (the recorder's frames written, from `/health`) and received (the
+//! subscriber's count), CPU and memory of this process (server and bench; the subscriber
+//! is not counted), and the recording's size per state at the end.
+//!
+//! `--find-max` runs it repeatedly, bisecting between `--min-ships` and `--ships` for at
+//! most `--max-runs` runs, for the largest fleet with no late tick in the window.
+
+use std::io::{BufRead, BufReader};
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use anyhow::{bail, Context};
+use serde::Serialize;
+use serde_json::{json, Value};
+
+use super::measure::{cpu_seconds, free_port, get_json, peak_rss_mb, print, r3, rss_mb};
+use crate::config::{InitialShip, ServerConfig};
+use crate::physics::equilibrium::steady_surge_speed;
+use crate::ships::ShipRegistry;
+use crate::sim::TickSchedule;
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct ServerArgs {
+    /// Ships in the session (with --find-max: the upper bound of the search).
+    #[arg(long, value_name = "N")]
+    pub ships: usize,
+    /// Ticks per second.
+    #[arg(long, value_name = "H", default_value_t = 10.0)]
+    pub hz: f64,
+    /// Length of the measured window, seconds.
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    pub seconds: f64,
+    #[command(flatten)]
+    pub run: RunOptions,
+    /// Search for the largest fleet with no late tick: a bounded bisection between
+    /// --min-ships and --ships of at most --max-runs server runs (each as without it).
+    #[arg(long)]
+    pub find_max: bool,
+    /// Lower bound of the --find-max search.
+    #[arg(long, value_name = "N", default_value_t = 100)]
+    pub min_ships: usize,
+    /// Most server runs --find-max makes.
+    #[arg(long, value_name = "K", default_value_t = 6)]
+    pub max_runs: u32,
+    /// One JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// What every server run takes besides its size and rate.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunOptions {
+    /// Ship model id of every ship.
+    #[arg(long, value_name = "ID", default_value = "kvlcc2")]
+    pub ship: String,
+    /// Seconds run after the subscriber has every ship, before the window starts.
+    #[arg(long, value_name = "S", default_value_t = 2.0)]
+    pub warmup: f64,
+    /// Most seconds to wait for the subscriber to receive every ship.
+    #[arg(long, value_name = "S", default_value_t = 180.0)]
+    pub ready_timeout: f64,
+    /// Directory for the recordings (a fresh one per run is made inside and removed
+    /// after it); default: the system's temporary directory.
+    #[arg(long, value_name = "DIR")]
+    pub record_dir: Option<PathBuf>,
+}
+
+/// The figures of one server run; the field names are the JSON keys.
+#[derive(Debug, Clone, Serialize)]
+pub struct ServerFigures {
+    pub ships: usize,
+    pub hz: f64,
+    pub seconds: f64,
+    pub ticks_run: u64,
+    pub ticks_late: u64,
+    pub tick_lateness_p50_ms: f64,
+    pub tick_lateness_p99_ms: f64,
+    pub tick_lateness_max_ms: f64,
+    pub states_recorded_per_s: f64,
+    pub states_received_per_s: f64,
+    pub mcap_bytes_per_state: f64,
+    pub cpu_percent: f64,
+    pub peak_rss_mb: f64,
+    /// RSS at the end of the window less RSS at its start (after the warm-up).
+    pub rss_growth_mb: f64,
+    /// `server::start` with this fleet, until it returned.
+    pub startup_ms: f64,
+    /// From the start until the subscriber had received a state of every ship.
+    pub subscriber_ready_s: f64,
+    /// Late ticks before the window (start-up, Zenoh declarations, warm-up).
+    pub ticks_late_before_window: u64,
+    /// This process's CPU time per tick in the window, and per ship and tick.
+    pub cpu_ms_per_tick: f64,
+    pub cpu_us_per_ship_tick: f64,
+    /// Mean wall time the tick loop spent working per tick (advance and hand-out).
+    pub tick_busy_ms_mean: f64,
+    /// Frames the recorder and the Zenoh publisher refused in the window (queue full).
+    pub recorder_frames_refused: u64,
+    pub zenoh_frames_refused: u64,
+    /// The recording: total bytes and states (ships × frames written).
+    pub mcap_bytes: u64,
+    pub states_recorded: u64,
+}
+
+pub fn run(args: ServerArgs) -> anyhow::Result<()> {
+    check(&args)?;
+    let runtime = runtime()?;
+    if !args.find_max {
+        let figures = runtime.block_on(run_once(args.ships, args.hz, args.seconds, &args.run))?;
+        print(&serde_json::to_value(&figures)?, args.json);
+        return Ok(());
+    }
+    let out = runtime.block_on(find_max(&args))?;
+    print(&out, args.json);
+    Ok(())
+}
+
+fn check(args: &ServerArgs) -> anyhow::Result<()> {
+    if args.ships == 0 {
+        bail!("--ships: must be at least 1");
+    }
+    TickSchedule::new(args.hz, crate::physics::DEFAULT_DT_S)
+        .map_err(|e| anyhow::anyhow!("--hz: {e}"))?;
+    if !(args.seconds.is_finite() && args.seconds > 0.0) {
+        bail!("--seconds: must be a positive number of seconds");
+    }
+    check_options(&args.run)?;
+    if args.find_max {
+        if args.min_ships == 0 || args.min_ships > args.ships {
+            bail!("--min-ships: must be between 1 and --ships");
+        }
+        if args.max_runs == 0 {
+            bail!("--max-runs: must be at least 1");
+        }
+    }
+    Ok(())
+}
+
+pub fn check_options(run: &RunOptions) -> anyhow::Result<()> {
+    if !(run.warmup.is_finite() && run.warmup >= 0.0) {
+        bail!("--warmup: must be zero or more seconds");
+    }
+    if !(run.ready_timeout.is_finite() && run.ready_timeout > 0.0) {
+        bail!("--ready-timeout: must be a positive number of seconds");
+    }
+    ShipRegistry::builtin()
+        .resolve(&run.ship)
+        .map_err(|e| anyhow::anyhow!("--ship: {e}"))?;
+    Ok(())
+}
+
+pub fn runtime() -> anyhow::Result<tokio::runtime::Runtime> {
+    tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("cannot start the async runtime")
+}
+
+/// Bisection for the largest passing fleet in [`--min-ships`, `--ships`]: the first run is
+/// at the upper bound; each failure lowers the bound, each pass raises the floor; it ends
+/// after `--max-runs` runs or once the interval is within 5 % of the answer found.
+async fn find_max(args: &ServerArgs) -> anyhow::Result<Value> {
+    let mut runs = Vec::new();
+    let mut best: Option<ServerFigures> = None;
+    let (mut lo, mut hi) = (args.min_ships, args.ships);
+    let mut candidate = hi;
+    for _ in 0..args.max_runs {
+        let figures = run_once(candidate, args.hz, args.seconds, &args.run).await?;
+        eprintln!(
+            "find-max: {candidate} ships: {} late of {} ticks",
+            figures.ticks_late, figures.ticks_run
+        );
+        runs.push(json!({"ships": candidate, "ticks_late": figures.ticks_late,
+                         "tick_lateness_p99_ms": figures.tick_lateness_p99_ms}));
+        if figures.ticks_late == 0 {
+            lo = candidate;
+            best = Some(figures);
+        } else if candidate <= lo {
+            break; // Even the lower bound has late ticks.
+        } else {
+            hi = candidate - 1;
+        }
+        if lo >= hi || (best.is_some() && hi - lo <= (hi / 20).max(1)) {
+            break;
+        }
+        candidate = lo + (hi - lo).div_ceil(2);
+    }
+    let mut out = match &best {
+        Some(f) => serde_json::to_value(f)?,
+        None => json!({}),
+    };
+    out["max_ships_on_time"] = json!(best.as_ref().map(|f| f.ships));
+    out["search_runs"] = json!(runs);
+    Ok(out)
+}
+
+/// Starts a server with `ships` ships at `hz`, measures a window of `seconds` and stops it.
+pub async fn run_once(
+    ships: usize,
+    hz: f64,
+    seconds: f64,
+    options: &RunOptions,
+) -> anyhow::Result<ServerFigures> {
+    let base = options.record_dir.clone().unwrap_or_else(std::env::temp_dir);
+    let dir = base.join(format!(
+        "wheelhouse-bench-{}-{}-{ships}",
+        std::process::id(),
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_millis())
+    ));
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let result = measure(ships, hz, seconds, options, &dir).await;
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
+pub(super) fn config(
+    ships: usize,
+    hz: f64,
+    model: &str,
+    endpoint: &str,
+    dir: &std::path::Path,
+) -> anyhow::Result<ServerConfig> {
+    let registry = ShipRegistry::builtin();
+    let m = registry
+        .resolve(model)
+        .map_err(|e| anyhow::anyhow!("--ship: {e}"))?;
+    let rps = m.spec.approach.rps;
+    // One equilibrium solve for the whole fleet, not one per ship.
+    let speed = steady_surge_speed(&m, rps);
+    let mut config = ServerConfig::default();
+    config.http.listen = "127.0.0.1:0".parse()?;
+    config.zenoh.listen = vec![endpoint.to_owned()];
+    config.recording.dir = dir.to_owned();
+    config.session.tick_hz = hz;
+    config.session.max_ships = ships;
+    config.ships = (0..ships)
+        .map(|i| InitialShip {
+            id: Some(format!("b{i:06}")),
+            model: m.id().to_owned(),
+            // A grid of ships 0.01° apart, all steaming north.
+            lat_deg: Some(35.0 + (i / 100) as f64 * 0.01),
+            lon_deg: Some(139.5 + (i % 100) as f64 * 0.01),
+            heading_deg: Some(0.0),
+            speed_mps: Some(speed),
+            rps: Some(rps),
+            ..InitialShip::default()
+        })
+        .collect();
+    config.check()?;
+    Ok(config)
+}
+
+/// The latest line the subscriber printed.
+#[derive(Debug, Clone, Copy, Default)]
+struct SubReport {
+    t_s: f64,
+    received: u64,
+    distinct: u64,
+}
+
+/// The subscriber process; killed (stdin closed, then kill) when dropped.
+struct Subscriber {
+    child: Child,
+    latest: Arc<Mutex<Option<SubReport>>>,
+}
+
+impl Subscriber {
+    fn spawn(endpoint: &str, expect: usize) -> anyhow::Result<Self> {
+        let exe = std::env::current_exe().context("cannot find this executable")?;
+        let mut child = Command::new(exe)
+            .args(["bench", "subscriber", "--connect", endpoint, "--expect"])
+            .arg(expect.to_string())
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .context("cannot start the subscriber process")?;
+        let stdout = child.stdout.take().context("no subscriber stdout")?;
+        let latest = Arc::new(Mutex::new(None));
+        let sink = latest.clone();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).lines() {
+                let Ok(line) = line else { break };
+                let Ok(v) = serde_json::from_str::<Value>(&line) else {
+                    continue;
+                };
+                let report = SubReport {
+                    t_s: v["t_s"].as_f64().unwrap_or(0.0),
+                    received: v["received"].as_u64().unwrap_or(0),
+                    distinct: v["distinct"].as_u64().unwrap_or(0),
+                };
+                if let Ok(mut latest) = sink.lock() {
+                    *latest = Some(report);
+                }
+            }
+        });
+        Ok(Subscriber { child, latest })
+    }
+
+    fn latest(&mut self) -> anyhow::Result<Option<SubReport>> {
+        if let Some(status) = self.child.try_wait()? {
+            bail!("the subscriber process exited early: {status}");
+        }
+        Ok(*self.latest.lock().unwrap_or_else(|e| e.into_inner()))
+    }
+
+    /// The next report after the one held now, so that a window's ends are both fresh.
+    async fn next(&mut self) -> anyhow::Result<SubReport> {
+        let before = self.latest()?.map(|r| r.t_s);
+        let deadline = Instant::now() + Duration::from_secs(10);
+        loop {
+            if let Some(r) = self.latest()? {
+                if Some(r.t_s) != before {
+                    return Ok(r);
+                }
+            }
+            if Instant::now() > deadline {
+                bail!("the subscriber stopped reporting");
+            }
+            tokio::time::sleep(Duration::from_millis(10)).await;
+        }
+    }
+}
+
+impl Drop for Subscriber {
+    fn drop(&mut self) {
+        drop(self.child.stdin.take());
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while Instant::now() < deadline {
+            if let Ok(Some(_)) = self.child.try_wait() {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// The recorder's frames written, from `/health`.
+async fn frames_written(addr: std::net::SocketAddr) -> anyhow::Result<u64> {
+    let (status, body) = get_json(addr, "/health").await?;
+    if status != 200 {
+        bail!("/health answered {status}");
+    }
+    let recording = &body["recording"];
+    if recording["state"] != "ok" {
+        bail!("the recording is not healthy: {recording}");
+    }
+    recording["frames_written"]
+        .as_u64()
+        .context("/health has no recording.frames_written")
+}
+
+fn refused(stats: &crate::sim::StatsSnapshot, name: &str) -> u64 {
+    stats
+        .sinks
+        .iter()
+        .filter(|s| s.name.contains(name))
+        .map(|s| s.refused)
+        .sum()
+}
+
+async fn measure(
+    ships: usize,
+    hz: f64,
+    seconds: f64,
+    options: &RunOptions,
+    dir: &std::path::Path,
+) -> anyhow::Result<ServerFigures> {
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port()?);
+    let config = config(ships, hz, &options.ship, &endpoint, dir)?;
+    let t0 = Instant::now();
+    let server = crate::server::start(config).await.context("server start")?;
+    let startup_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let http = server.http_addr;
+    let stats = server.stats();
+    let result = async {
+        let mut sub = Subscriber::spawn(&endpoint, ships)?;
+        let ready_by = t0 + Duration::from_secs_f64(options.ready_timeout);
+        loop {
+            if let Some(r) = sub.latest()? {
+                if r.distinct >= ships as u64 {
+                    break;
+                }
+            }
+            if Instant::now() > ready_by {
+                let seen = sub.latest()?.map_or(0, |r| r.distinct);
+                bail!(
+                    "the subscriber received only {seen} of {ships} ships in {} s \
+                     (--ready-timeout)",
+                    options.ready_timeout
+                );
+            }
+            tokio::time::sleep(Duration::from_millis(20)).await;
+        }
+        let subscriber_ready_s = t0.elapsed().as_secs_f64();
+        tokio::time::sleep(Duration::from_secs_f64(options.warmup)).await;
+
+        let s0 = stats.snapshot();
+        let h0 = stats.lateness().snapshot();
+        let busy0 = stats.busy_ns();
+        let f0 = frames_written(http).await?;
+        let r0 = sub.next().await?;
+        let (cpu0, rss0, w0) = (cpu_seconds()?, rss_mb()?, Instant::now());
+
+        tokio::time::sleep(Duration::from_secs_f64(seconds)).await;
+
+        let (cpu1, rss1, wall) = (cpu_seconds()?, rss_mb()?, w0.elapsed().as_secs_f64());
+        let s1 = stats.snapshot();
+        let h = stats.lateness().snapshot().since(&h0);
+        let busy = stats.busy_ns() - busy0;
+        let f1 = frames_written(http).await?;
+        let r1 = sub.next().await?;
+        drop(sub);
+        let ticks_run = s1.tick - s0.tick;
+        let ms = |d: Duration| r3(d.as_secs_f64() * 1e3);
+        let cpu = cpu1 - cpu0;
+        Ok(ServerFigures {
+            ships,
+            hz,
+            seconds: r3(wall),
+            ticks_run,
+            ticks_late: s1.late_ticks - s0.late_ticks,
+            tick_lateness_p50_ms: ms(h.quantile(0.5)),
+            tick_lateness_p99_ms: ms(h.quantile(0.99)),
+            tick_lateness_max_ms: ms(h.max()),
+            states_recorded_per_s: r3((f1 - f0) as f64 * ships as f64 / wall),
+            states_received_per_s: r3((r1.received - r0.received) as f64 / (r1.t_s - r0.t_s)),
+            mcap_bytes_per_state: 0.0,
+            cpu_percent: r3(cpu / wall * 100.0),
+            peak_rss_mb: 0.0,
+            rss_growth_mb: r3(rss1 - rss0),
+            startup_ms: r3(startup_ms),
+            subscriber_ready_s: r3(subscriber_ready_s),
+            ticks_late_before_window: s0.late_ticks,
+            cpu_ms_per_tick: r3(cpu * 1e3 / ticks_run.max(1) as f64),
+            cpu_us_per_ship_tick: r3(cpu * 1e6 / (ticks_run.max(1) as f64 * ships as f64)),
+            tick_busy_ms_mean: r3(busy as f64 / 1e6 / ticks_run.max(1) as f64),
+            recorder_frames_refused: refused(&s1, "recorder") - refused(&s0, "recorder"),
+            zenoh_frames_refused: refused(&s1, "zenoh") - refused(&s0, "zenoh"),
+            mcap_bytes: 0,
+            states_recorded: 0,
+        })
+    }
+    .await;
+    let path = server.recording_path().map(ToOwned::to_owned);
+    let peak = peak_rss_mb()?;
+    let shutdown = server.shutdown().await;
+    let mut figures = result?;
+    shutdown.context("server shutdown")?;
+    let path = path.context("the server recorded nothing")?;
+    let bytes = std::fs::metadata(&path)?.len();
+    let end = stats.snapshot();
+    let recorder = end
+        .sinks
+        .iter()
+        .find(|s| s.name.contains("recorder"))
+        .context("no recorder sink")?;
+    let states = (recorder.offered - recorder.refused) * ships as u64;
+    figures.peak_rss_mb = r3(peak);
+    figures.mcap_bytes = bytes;
+    figures.states_recorded = states;
+    figures.mcap_bytes_per_state = r3(bytes as f64 / states.max(1) as f64);
+    Ok(figures)
+}

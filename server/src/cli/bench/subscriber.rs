@@ -1,0 +1,113 @@
+//! `wheelhouse bench subscriber` (hidden): the server bench's Zenoh subscriber, in a
+//! process of its own so that receiving does not share the server's CPU accounting.
+//!
+//! It connects as a Zenoh client to the given endpoint, subscribes to every ship's state
+//! and prints one JSON line every `--report-ms`: `{"t_s", "received", "distinct"}` (time
+//! since it subscribed, states received, distinct ships seen). Counting ships costs a set
+//! insertion per state, so it stops once `--expect` ships have been seen. It exits when
+//! its standard input closes, so it never outlives the bench that spawned it.
+
+use std::collections::HashSet;
+use std::io::{Read, Write};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+
+use crate::zenoh_io::{zenoh_config, Keys, ZenohSettings};
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct SubscriberArgs {
+    /// The server's Zenoh endpoint, e.g. tcp/127.0.0.1:7447.
+    #[arg(long, value_name = "ENDPOINT")]
+    pub connect: String,
+    /// The server's key prefix.
+    #[arg(long, default_value = "wheelhouse")]
+    pub prefix: String,
+    /// Ships to expect (distinct ids are counted up to this many).
+    #[arg(long, value_name = "N")]
+    pub expect: u64,
+    #[arg(long, value_name = "MS", default_value_t = 100)]
+    pub report_ms: u64,
+}
+
+#[derive(Default)]
+struct Counts {
+    received: AtomicU64,
+    distinct: AtomicU64,
+    all_seen: AtomicBool,
+    ids: Mutex<HashSet<String>>,
+}
+
+pub fn run(args: SubscriberArgs) -> anyhow::Result<()> {
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .context("cannot start the async runtime")?;
+    runtime.block_on(subscribe(args))
+}
+
+async fn subscribe(args: SubscriberArgs) -> anyhow::Result<()> {
+    let keys = Keys::new(&args.prefix)?;
+    let settings = ZenohSettings {
+        mode: "client".into(),
+        listen: vec![],
+        connect: vec![args.connect.clone()],
+        ..ZenohSettings::default()
+    };
+    let session = zenoh::open(zenoh_config(&settings)?)
+        .await
+        .map_err(anyhow::Error::from_boxed)
+        .with_context(|| format!("cannot connect to {}", args.connect))?;
+    let counts = Arc::new(Counts::default());
+    let sink = counts.clone();
+    let expect = args.expect;
+    let _subscriber = session
+        .declare_subscriber(keys.all_states())
+        .callback(move |sample| {
+            sink.received.fetch_add(1, Ordering::Relaxed);
+            if sink.all_seen.load(Ordering::Relaxed) {
+                return;
+            }
+            // `{prefix}/ships/{id}/state`: the id is the next-to-last chunk.
+            let id = sample.key_expr().as_str().rsplit('/').nth(1).unwrap_or("");
+            if let Ok(mut ids) = sink.ids.lock() {
+                if !ids.contains(id) {
+                    ids.insert(id.to_owned());
+                    let n = ids.len() as u64;
+                    sink.distinct.store(n, Ordering::Relaxed);
+                    if n >= expect {
+                        sink.all_seen.store(true, Ordering::Relaxed);
+                    }
+                }
+            }
+        })
+        .await
+        .map_err(anyhow::Error::from_boxed)?;
+    let start = Instant::now();
+    let closed = Arc::new(AtomicBool::new(false));
+    let watcher = closed.clone();
+    std::thread::spawn(move || {
+        let mut sink = [0u8; 64];
+        let mut stdin = std::io::stdin();
+        while matches!(stdin.read(&mut sink), Ok(n) if n > 0) {}
+        watcher.store(true, Ordering::Relaxed);
+    });
+    let mut stdout = std::io::stdout();
+    let period = Duration::from_millis(args.report_ms.max(1));
+    while !closed.load(Ordering::Relaxed) {
+        tokio::time::sleep(period).await;
+        let line = serde_json::json!({
+            "t_s": start.elapsed().as_secs_f64(),
+            "received": counts.received.load(Ordering::Relaxed),
+            "distinct": counts.distinct.load(Ordering::Relaxed),
+        });
+        if writeln!(stdout, "{line}").and_then(|()| stdout.flush()).is_err() {
+            break; // The bench has gone.
+        }
+    }
+    drop(_subscriber);
+    let _ = session.close().await;
+    Ok(())
+}
