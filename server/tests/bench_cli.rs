@@ -42,7 +42,15 @@ fn assert_close(a: f64, b: f64, rel: f64, what: &str) {
 #[test]
 fn physics_bench_keys_and_consistency() {
     let v = json(&[
-        "bench", "physics", "--ships", "100", "--steps", "50", "--threads", "1", "--json",
+        "bench",
+        "physics",
+        "--ships",
+        "100",
+        "--steps",
+        "50",
+        "--threads",
+        "1",
+        "--json",
     ]);
     for k in ["ship_steps_per_s", "ns_per_ship_step", "threads"] {
         assert!(v.get(k).is_some(), "missing {k}: {v}");
@@ -54,11 +62,25 @@ fn physics_bench_keys_and_consistency() {
     assert!(rate > 1e3 && ns > 0.0, "{v}");
     assert_close(rate * ns, 1e9, 0.01, "ns_per_ship_step × ship_steps_per_s");
     // 5000 ship-steps over the measured wall time.
-    assert_close(5000.0 / num(&v, "wall_s"), rate, 0.05, "rate from wall time");
+    assert_close(
+        5000.0 / num(&v, "wall_s"),
+        rate,
+        0.05,
+        "rate from wall time",
+    );
 
     let v = json(&[
-        "bench", "physics", "--ship", "esso-osaka-3m", "--ships", "100", "--steps", "20",
-        "--threads", "2", "--json",
+        "bench",
+        "physics",
+        "--ship",
+        "esso-osaka-3m",
+        "--ships",
+        "100",
+        "--steps",
+        "20",
+        "--threads",
+        "2",
+        "--json",
     ]);
     assert_eq!(v["threads"], 2);
     assert_close(
@@ -73,7 +95,16 @@ fn physics_bench_keys_and_consistency() {
 fn server_bench_keys_and_consistency() {
     let (ships, hz, seconds) = (20.0, 10.0, 2.0);
     let v = json(&[
-        "bench", "server", "--ships", "20", "--hz", "10", "--seconds", "2", "--warmup", "0.5",
+        "bench",
+        "server",
+        "--ships",
+        "20",
+        "--hz",
+        "10",
+        "--seconds",
+        "2",
+        "--warmup",
+        "0.5",
         "--json",
     ]);
     for k in [
@@ -93,6 +124,7 @@ fn server_bench_keys_and_consistency() {
         "rss_growth_mb",
         "startup_ms",
         "subscriber_ready_s",
+        "subscriber_ships_seen",
     ] {
         assert!(v.get(k).is_some(), "missing {k}: {v}");
     }
@@ -101,7 +133,10 @@ fn server_bench_keys_and_consistency() {
     let window = num(&v, "seconds");
     assert!(window >= seconds && window < seconds + 1.0, "{v}");
     let ticks = num(&v, "ticks_run");
-    assert!((ticks - hz * window).abs() <= 2.0, "ticks_run ≈ hz × seconds: {v}");
+    assert!(
+        (ticks - hz * window).abs() <= 2.0,
+        "ticks_run ≈ hz × seconds: {v}"
+    );
     assert!(num(&v, "ticks_late") <= ticks);
     let (p50, p99, max) = (
         num(&v, "tick_lateness_p50_ms"),
@@ -110,14 +145,26 @@ fn server_bench_keys_and_consistency() {
     );
     assert!(0.0 <= p50 && p50 <= p99 && p99 <= max, "{v}");
     // Every tick's frame is recorded, and the subscriber gets (nearly) every state.
-    assert_close(num(&v, "states_recorded_per_s"), ships * hz, 0.25, "recorded");
-    assert_close(num(&v, "states_received_per_s"), ships * hz, 0.25, "received");
+    assert_close(
+        num(&v, "states_recorded_per_s"),
+        ships * hz,
+        0.25,
+        "recorded",
+    );
+    assert_close(
+        num(&v, "states_received_per_s"),
+        ships * hz,
+        0.25,
+        "received",
+    );
     let per_state = num(&v, "mcap_bytes_per_state");
     assert!(per_state > 10.0 && per_state < 5000.0, "{v}");
     assert!(num(&v, "cpu_percent") > 0.0 && num(&v, "cpu_percent") < 100.0 * 64.0);
     assert!(num(&v, "peak_rss_mb") > 1.0);
     assert!(num(&v, "rss_growth_mb").abs() < num(&v, "peak_rss_mb"));
     assert!(num(&v, "startup_ms") > 0.0);
+    assert_eq!(num(&v, "subscriber_ships_seen"), ships, "{v}");
+    assert!(num(&v, "subscriber_ready_s") > 0.0, "{v}");
 }
 
 #[test]
@@ -133,12 +180,23 @@ fn latency_bench_keys_and_consistency() {
     ] {
         assert!(v.get(k).is_some(), "missing {k}: {v}");
     }
-    let (p50, p99) = (num(&v, "helm_latency_p50_ms"), num(&v, "helm_latency_p99_ms"));
+    let (p50, p99) = (
+        num(&v, "helm_latency_p50_ms"),
+        num(&v, "helm_latency_p99_ms"),
+    );
     assert!(0.0 < p50 && p50 <= p99, "{v}");
     let excess = num(&v, "excess_over_tick_p99_ms");
     assert!(excess >= 0.0 && excess <= p99, "{v}");
-    // An order waits at most about one period for its tick.
-    assert!(num(&v, "tick_wait_max_ms") <= 2.0 * num(&v, "period_ms"), "{v}");
+    assert!(
+        num(&v, "excess_over_first_boundary_p99_ms") >= excess,
+        "{v}"
+    );
+    assert!(num(&v, "missed_tick_orders") <= num(&v, "orders"), "{v}");
+    // An order waits at most one period for its tick, or two when it just missed one.
+    assert!(
+        num(&v, "tick_wait_max_ms") <= 3.0 * num(&v, "period_ms"),
+        "{v}"
+    );
 }
 
 #[test]
@@ -152,9 +210,14 @@ fn startup_bench_times_a_real_start() {
 #[test]
 fn bad_arguments_are_clear_errors() {
     for (args, needle) in [
-        (vec!["bench", "physics", "--ships", "0", "--steps", "1"], "--ships"),
         (
-            vec!["bench", "physics", "--ships", "1", "--steps", "1", "--ship", "nope"],
+            vec!["bench", "physics", "--ships", "0", "--steps", "1"],
+            "--ships",
+        ),
+        (
+            vec![
+                "bench", "physics", "--ships", "1", "--steps", "1", "--ship", "nope",
+            ],
             "--ship",
         ),
         (vec!["bench", "server", "--ships", "5", "--hz", "7"], "--hz"),
@@ -176,5 +239,8 @@ fn bad_arguments_are_clear_errors() {
 fn help_says_the_search_is_bounded() {
     let out = wheelhouse(&["bench", "server", "--help"]);
     let help = String::from_utf8_lossy(&out.stdout);
-    assert!(help.contains("--find-max") && help.contains("bounded"), "{help}");
+    assert!(
+        help.contains("--find-max") && help.contains("bounded"),
+        "{help}"
+    );
 }

@@ -88,7 +88,10 @@ pub fn run(args: GrowthArgs) -> anyhow::Result<()> {
     if args.json {
         print(&out, true);
     } else {
-        println!("{:>8}  {:>12}  {:>8}  {:>10}", "ships", "cpu ms/tick", "cpu %", "late ticks");
+        println!(
+            "{:>8}  {:>12}  {:>8}  {:>10}",
+            "ships", "cpu ms/tick", "cpu %", "late ticks"
+        );
         for f in &runs {
             println!(
                 "{:>8}  {:>12.3}  {:>8.1}  {:>10}",
@@ -146,7 +149,11 @@ fn figure(points: &[(f64, f64)], slope: f64, intercept: f64, hz: f64) -> String 
             intercept
         )),
     );
-    panel.add(Series::line(points.to_vec(), "#1f77b4").markers().label("measured"));
+    panel.add(
+        Series::line(points.to_vec(), "#1f77b4")
+            .markers()
+            .label("measured"),
+    );
     // The budget: one period of one core.
     let period_ms = 1e3 / hz;
     panel.add(
@@ -170,7 +177,10 @@ mod tests {
             .map(|&x| (x, 0.002 * x + 0.5))
             .collect();
         let (m, c) = fit(&pts);
-        assert!((m - 0.002).abs() < 1e-12 && (c - 0.5).abs() < 1e-9, "{m} {c}");
+        assert!(
+            (m - 0.002).abs() < 1e-12 && (c - 0.5).abs() < 1e-9,
+            "{m} {c}"
+        );
         assert_eq!(fit(&[(10.0, 1.0)]), (0.1, 0.0));
     }
 }

@@ -5,13 +5,14 @@
 //! orders to the first ship, each at a random phase of the tick, and watches that ship's
 //! published states. An order's latency is from its put to the arrival of the first state
 //! whose `rudder_order_deg` is the order's. Part of that is by design: an order waits for
-//! the next tick boundary (up to one period). The excess over that wait is the latency
-//! less the time from the put to the first tick that started after it: the transports and
-//! the tick's work, plus a whole period when an order reached the loop too late for that
-//! tick. Tick starts come from the states themselves (`wall_time_unix_ms`, stamped when
-//! the tick starts, on the same clock as the bench): the first start after the put is the
-//! applying tick's start less whole periods, so the excess is to 1 ms (the stamp's
-//! resolution, which can only overstate it).
+//! the next tick boundary (up to one period). `excess_over_tick_*` is the latency less that
+//! wait: from the start of the tick that applied the order to the state's arrival (the
+//! tick's work, publication and delivery). An order put too close to a boundary to reach
+//! the loop in time waits one tick more: `missed_tick_orders` counts those, and
+//! `excess_over_first_boundary_*` is the stricter figure that counts that extra period as
+//! excess (from the first tick start after the put). Tick starts come from the states
+//! themselves (`wall_time_unix_ms`, stamped as the tick starts, on the bench's clock), so
+//! the excess is to 1 ms (the stamp's resolution, which can only overstate it).
 
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
@@ -55,7 +56,11 @@ pub fn run(args: LatencyArgs) -> anyhow::Result<()> {
     let schedule = TickSchedule::new(args.hz, crate::physics::DEFAULT_DT_S)
         .map_err(|e| anyhow::anyhow!("--hz: {e}"))?;
     check_options(&args.run)?;
-    let base = args.run.record_dir.clone().unwrap_or_else(std::env::temp_dir);
+    let base = args
+        .run
+        .record_dir
+        .clone()
+        .unwrap_or_else(std::env::temp_dir);
     let dir = base.join(format!("wheelhouse-bench-latency-{}", std::process::id()));
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let result = runtime()?.block_on(measure(&args, schedule.period(), &dir));
@@ -83,7 +88,10 @@ async fn measure(
 ) -> anyhow::Result<serde_json::Value> {
     let endpoint = format!("tcp/127.0.0.1:{}", free_port()?);
     let config = config(args.ships, args.hz, &args.run.ship, &endpoint, dir)?;
-    let ship = config.ships[0].id.clone().context("the bench ships have ids")?;
+    let ship = config.ships[0]
+        .id
+        .clone()
+        .context("the bench ships have ids")?;
     let server = crate::server::start(config).await.context("server start")?;
     let result = orders(args, period, &endpoint, &ship).await;
     let shutdown = server.shutdown().await;
@@ -93,7 +101,8 @@ async fn measure(
 }
 
 fn unix_ms(t: SystemTime) -> f64 {
-    t.duration_since(UNIX_EPOCH).map_or(0.0, |d| d.as_secs_f64() * 1e3)
+    t.duration_since(UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64() * 1e3)
 }
 
 async fn orders(
@@ -124,14 +133,18 @@ async fn orders(
         .await
         .map_err(anyhow::Error::from_boxed)?;
     // The ship's states flowing means its helm subscriber is declared too (same step).
-    tokio::time::timeout(Duration::from_secs_f64(args.run.ready_timeout), states.recv())
-        .await
-        .context("no state of the bench ship arrived (--ready-timeout)")?;
+    tokio::time::timeout(
+        Duration::from_secs_f64(args.run.ready_timeout),
+        states.recv(),
+    )
+    .await
+    .context("no state of the bench ship arrived (--ready-timeout)")?;
     tokio::time::sleep(Duration::from_secs_f64(args.run.warmup)).await;
 
     let helm = keys.helm(ship);
     let mut phases = Phases(0x9E37_79B9_7F4A_7C15 ^ u64::from(std::process::id()));
     let (mut latency, mut wait, mut excess) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut strict, mut missed_ticks) = (Vec::new(), 0usize);
     // Order 0 is a warm-up (first put on a fresh route), not counted.
     for k in 0..=args.orders {
         tokio::time::sleep(phases.next(period)).await;
@@ -163,9 +176,13 @@ async fn orders(
         let p = period.as_secs_f64() * 1e3;
         let missed = ((tick_start - put_at) / p).floor().max(0.0);
         let boundary = (tick_start - missed * p).max(put_at);
+        if missed > 0.0 {
+            missed_ticks += 1;
+        }
         latency.push(seen_at - put_at);
-        wait.push(boundary - put_at);
-        excess.push((seen_at - boundary).max(0.0));
+        wait.push(tick_start.max(put_at) - put_at);
+        excess.push((seen_at - tick_start.max(put_at)).max(0.0));
+        strict.push((seen_at - boundary).max(0.0));
     }
     drop(_sub);
     let _ = client.close().await;
@@ -180,6 +197,10 @@ async fn orders(
         "tick_wait_max_ms": r3(quantile(&wait, 1.0)),
         "excess_over_tick_p50_ms": r3(quantile(&excess, 0.5)),
         "excess_over_tick_p99_ms": r3(quantile(&excess, 0.99)),
+        "excess_over_tick_max_ms": r3(quantile(&excess, 1.0)),
+        "missed_tick_orders": missed_ticks,
+        "excess_over_first_boundary_p50_ms": r3(quantile(&strict, 0.5)),
+        "excess_over_first_boundary_p99_ms": r3(quantile(&strict, 0.99)),
         "period_ms": r3(period.as_secs_f64() * 1e3),
     }))
 }

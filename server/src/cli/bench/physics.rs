@@ -94,7 +94,7 @@ pub fn run(args: PhysicsArgs) -> anyhow::Result<()> {
         "ship_steps_per_s": r3(rate),
         "ns_per_ship_step": r3(wall * threads as f64 * 1e9 / ship_steps),
         "cpu_ns_per_ship_step": r3(cpu * 1e9 / ship_steps),
-        "wall_s": r3(wall),
+        "wall_s": wall,
     });
     print(&out, args.json);
     Ok(())

@@ -67,7 +67,8 @@ pub struct RunOptions {
     /// Seconds run after the subscriber has every ship, before the window starts.
     #[arg(long, value_name = "S", default_value_t = 2.0)]
     pub warmup: f64,
-    /// Most seconds to wait for the subscriber to receive every ship.
+    /// Most seconds to wait for the subscriber to receive every ship; after that the
+    /// window is measured anyway and `subscriber_ships_seen` says how many it had.
     #[arg(long, value_name = "S", default_value_t = 180.0)]
     pub ready_timeout: f64,
     /// Directory for the recordings (a fresh one per run is made inside and removed
@@ -96,8 +97,11 @@ pub struct ServerFigures {
     pub rss_growth_mb: f64,
     /// `server::start` with this fleet, until it returned.
     pub startup_ms: f64,
-    /// From the start until the subscriber had received a state of every ship.
-    pub subscriber_ready_s: f64,
+    /// From the start until the subscriber had received a state of every ship; `null`
+    /// if it had not by `--ready-timeout` (the window was measured anyway).
+    pub subscriber_ready_s: Option<f64>,
+    /// Distinct ships the subscriber had received a state of by the end of the window.
+    pub subscriber_ships_seen: u64,
     /// Late ticks before the window (start-up, Zenoh declarations, warm-up).
     pub ticks_late_before_window: u64,
     /// This process's CPU time per tick in the window, and per ship and tick.
@@ -212,7 +216,10 @@ pub async fn run_once(
     seconds: f64,
     options: &RunOptions,
 ) -> anyhow::Result<ServerFigures> {
-    let base = options.record_dir.clone().unwrap_or_else(std::env::temp_dir);
+    let base = options
+        .record_dir
+        .clone()
+        .unwrap_or_else(std::env::temp_dir);
     let dir = base.join(format!(
         "wheelhouse-bench-{}-{}-{ships}",
         std::process::id(),
@@ -391,23 +398,26 @@ async fn measure(
     let result = async {
         let mut sub = Subscriber::spawn(&endpoint, ships)?;
         let ready_by = t0 + Duration::from_secs_f64(options.ready_timeout);
+        let mut subscriber_ready_s = None;
         loop {
-            if let Some(r) = sub.latest()? {
-                if r.distinct >= ships as u64 {
-                    break;
-                }
+            let seen = sub.latest()?.map_or(0, |r| r.distinct);
+            if seen >= ships as u64 {
+                subscriber_ready_s = Some(r3(t0.elapsed().as_secs_f64()));
+                break;
             }
             if Instant::now() > ready_by {
-                let seen = sub.latest()?.map_or(0, |r| r.distinct);
-                bail!(
-                    "the subscriber received only {seen} of {ships} ships in {} s \
-                     (--ready-timeout)",
+                // Measured anyway: the tick loop and the recorder still carry every ship,
+                // and the figures say how many the subscriber had (the Zenoh declarations
+                // of a large fleet are what is slow).
+                eprintln!(
+                    "bench server: the subscriber has received only {seen} of {ships} ships \
+                     after {} s (--ready-timeout); measuring anyway",
                     options.ready_timeout
                 );
+                break;
             }
             tokio::time::sleep(Duration::from_millis(20)).await;
         }
-        let subscriber_ready_s = t0.elapsed().as_secs_f64();
         tokio::time::sleep(Duration::from_secs_f64(options.warmup)).await;
 
         let s0 = stats.snapshot();
@@ -429,7 +439,7 @@ async fn measure(
         let ticks_run = s1.tick - s0.tick;
         let ms = |d: Duration| r3(d.as_secs_f64() * 1e3);
         let cpu = cpu1 - cpu0;
-        Ok(ServerFigures {
+        anyhow::Ok(ServerFigures {
             ships,
             hz,
             seconds: r3(wall),
@@ -445,7 +455,8 @@ async fn measure(
             peak_rss_mb: 0.0,
             rss_growth_mb: r3(rss1 - rss0),
             startup_ms: r3(startup_ms),
-            subscriber_ready_s: r3(subscriber_ready_s),
+            subscriber_ready_s,
+            subscriber_ships_seen: r1.distinct,
             ticks_late_before_window: s0.late_ticks,
             cpu_ms_per_tick: r3(cpu * 1e3 / ticks_run.max(1) as f64),
             cpu_us_per_ship_tick: r3(cpu * 1e6 / (ticks_run.max(1) as f64 * ships as f64)),

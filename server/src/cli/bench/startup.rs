@@ -52,7 +52,10 @@ pub fn run(args: StartupArgs) -> anyhow::Result<()> {
 }
 
 async fn once(i: usize) -> anyhow::Result<f64> {
-    let dir = std::env::temp_dir().join(format!("wheelhouse-bench-startup-{}-{i}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!(
+        "wheelhouse-bench-startup-{}-{i}",
+        std::process::id()
+    ));
     std::fs::create_dir_all(&dir)?;
     let http: std::net::SocketAddr = format!("127.0.0.1:{}", free_port()?).parse()?;
     let zenoh = format!("tcp/127.0.0.1:{}", free_port()?);
@@ -74,10 +77,14 @@ async fn once(i: usize) -> anyhow::Result<f64> {
             break Ok(t0.elapsed().as_secs_f64() * 1e3);
         }
         if let Some(status) = child.try_wait()? {
-            break Err(anyhow::anyhow!("wheelhouse serve exited before serving: {status}"));
+            break Err(anyhow::anyhow!(
+                "wheelhouse serve exited before serving: {status}"
+            ));
         }
         if t0.elapsed() > PATIENCE {
-            break Err(anyhow::anyhow!("wheelhouse serve did not answer in {PATIENCE:?}"));
+            break Err(anyhow::anyhow!(
+                "wheelhouse serve did not answer in {PATIENCE:?}"
+            ));
         }
         tokio::time::sleep(Duration::from_millis(2)).await;
     };

@@ -103,7 +103,10 @@ async fn subscribe(args: SubscriberArgs) -> anyhow::Result<()> {
             "received": counts.received.load(Ordering::Relaxed),
             "distinct": counts.distinct.load(Ordering::Relaxed),
         });
-        if writeln!(stdout, "{line}").and_then(|()| stdout.flush()).is_err() {
+        if writeln!(stdout, "{line}")
+            .and_then(|()| stdout.flush())
+            .is_err()
+        {
             break; // The bench has gone.
         }
     }
