@@ -222,7 +222,7 @@ fn bad_arguments_are_clear_errors() {
         ),
         (vec!["bench", "server", "--ships", "5", "--hz", "7"], "--hz"),
         (
-            vec!["bench", "server", "--ships", "5", "--seconds", "-1"],
+            vec!["bench", "server", "--ships", "5", "--seconds=-1"],
             "--seconds",
         ),
         (vec!["bench", "latency", "--orders", "0"], "--orders"),
