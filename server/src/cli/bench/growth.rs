@@ -37,7 +37,7 @@ pub struct GrowthArgs {
 }
 
 pub fn run(args: GrowthArgs) -> anyhow::Result<()> {
-    if args.ships.iter().any(|&n| n == 0) {
+    if args.ships.contains(&0) {
         bail!("--ships: every fleet size must be at least 1");
     }
     TickSchedule::new(args.hz, crate::physics::DEFAULT_DT_S)
