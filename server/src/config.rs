@@ -14,6 +14,7 @@ use serde::Deserialize;
 
 use crate::access::AccessSettings;
 use crate::foxglove_live::FoxgloveSettings;
+use crate::limits::LimitSettings;
 use crate::physics::equilibrium::steady_surge_speed;
 use crate::recorder::RecorderSettings;
 use crate::ships::ShipRegistry;
@@ -48,6 +49,9 @@ pub struct ServerConfig {
     /// recording attaches it as the scenario.
     #[serde(skip)]
     pub source: Option<PathBuf>,
+    /// Overload limits: order rate per client, HTTP connections, record directory size.
+    #[serde(default)]
+    pub limits: LimitSettings,
     /// Tokens and roles (`[[access.tokens]]`); none: everything open.
     #[serde(default)]
     pub access: AccessSettings,
@@ -242,6 +246,9 @@ impl ServerConfig {
         if self.http.body_limit_bytes == 0 {
             anyhow::bail!("http.body_limit_bytes: must be at least 1");
         }
+        self.limits
+            .validate()
+            .map_err(|e| anyhow::anyhow!("limits.{e}"))?;
         crate::access::Access::new(&self.access, &self.owners()?)?;
         let registry = self.registry()?;
         let initial = self.initial_ships(&registry)?;
@@ -262,6 +269,7 @@ mod tests {
         assert_eq!(c.zenoh, ZenohSettings::default());
         assert_eq!(c.recording, RecorderSettings::default());
         assert_eq!(c.foxglove, FoxgloveSettings::default());
+        assert_eq!(c.limits, LimitSettings::default());
         assert_eq!(c.ships_dir, None);
         let ids: Vec<_> = c.ships.iter().map(|s| s.model.as_str()).collect();
         assert_eq!(ids, ["kvlcc2", "esso-osaka"]);
@@ -324,6 +332,14 @@ mod tests {
         c.ships[0].model = "nope".into();
         let e = c.check().unwrap_err().to_string();
         assert!(e.starts_with("ships[0].model:"), "{e}");
+
+        let mut c = ServerConfig::default();
+        c.limits.orders_per_s = -5.0;
+        let e = c.check().unwrap_err().to_string();
+        assert!(e.starts_with("limits.orders_per_s:"), "{e}");
+        let e = parse("[limits]\norders_per_sec = 3\n", "my.toml").unwrap_err();
+        assert_eq!(e.source_name, "my.toml:2");
+        assert!(e.message.contains("orders_per_sec"), "{e}");
 
         let c = ServerConfig {
             ships_dir: Some("/nonexistent/ships".into()),

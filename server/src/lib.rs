@@ -10,6 +10,7 @@
 //! - [`http`], [`zenoh_io`]: the transports; [`recorder`]: the MCAP recorder;
 //!   [`foxglove_live`]: the live Foxglove WebSocket view; [`replay`]: reading recordings
 //!   back (replay, exact re-simulation, inspection, recovery of damaged files).
+//! - [`limits`]: the overload limits every transport shares (order rate per client, ...).
 //! - [`config`], [`server`]: the server's configuration and its assembly.
 //! - [`cli`]: the command line.
 
@@ -18,6 +19,7 @@ pub mod cli;
 pub mod config;
 pub mod foxglove_live;
 pub mod http;
+pub mod limits;
 pub mod manoeuvre;
 /// The pure physics, a crate of its own (`server/physics`) so that it cannot depend on
 /// any transport.

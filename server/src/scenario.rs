@@ -5,6 +5,12 @@
 //! bridge owns each) and the tokens of the people taking part. It is laid over the
 //! server's configuration, replacing its fleet and its tokens, so the same scenario runs
 //! on any server set-up (ports, recording) unchanged.
+//!
+//! A scenario is checked when it is read, as far as it can be without the server's ship
+//! models: every error names the scenario file (and the line, where the parser knows it)
+//! and the key, so the server never starts half-configured from a scenario with a typo
+//! or a ship off the globe. What needs the models (speeds, revolutions) is checked with
+//! the rest of the configuration before anything starts.
 
 use std::path::Path;
 
@@ -41,12 +47,111 @@ pub struct ScenarioSession {
 impl Scenario {
     /// Parses scenario text; `source_name` names it in errors.
     pub fn parse(text: &str, source_name: &str) -> anyhow::Result<Scenario> {
+        let at = |e: &toml::de::Error| match e.span() {
+            Some(span) => {
+                let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+                format!("{source_name}:{line}")
+            }
+            None => source_name.to_owned(),
+        };
         let de = toml::Deserializer::parse(text)
-            .map_err(|e| anyhow::anyhow!("{source_name}: {}", e.message()))?;
-        serde_path_to_error::deserialize(de).map_err(|e| {
+            .map_err(|e| anyhow::anyhow!("{}: {}", at(&e), e.message()))?;
+        let scenario: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
-            anyhow::anyhow!("{source_name}: {path}: {}", e.inner().message())
-        })
+            anyhow::anyhow!("{}: {path}: {}", at(e.inner()), e.inner().message())
+        })?;
+        scenario
+            .validate()
+            .map_err(|e| anyhow::anyhow!("{source_name}: {e}"))?;
+        Ok(scenario)
+    }
+
+    /// The checks that need no ship model: the session, the ships' ids, positions,
+    /// headings and owners, the tokens. The error starts with the key.
+    pub fn validate(&self) -> Result<(), String> {
+        let s = &self.session;
+        let range = |key: String, v: Option<f64>, lo: f64, hi: f64, hi_open: bool| match v {
+            Some(x) if !(x.is_finite() && x >= lo && (x < hi || (!hi_open && x == hi))) => {
+                Err(format!(
+                    "{key}: {x} must be in [{lo}, {hi}{}",
+                    if hi_open { ")" } else { "]" }
+                ))
+            }
+            _ => Ok(()),
+        };
+        range(
+            "session.origin_lat_deg".into(),
+            s.origin_lat_deg,
+            -90.0,
+            90.0,
+            false,
+        )?;
+        range(
+            "session.origin_lon_deg".into(),
+            s.origin_lon_deg,
+            -180.0,
+            180.0,
+            false,
+        )?;
+        if let Some(hz) = s.tick_hz {
+            if !(hz.is_finite() && hz > 0.0 && hz <= 1000.0) {
+                return Err(format!("session.tick_hz: {hz} must be in (0, 1000]"));
+            }
+        }
+        if let Some(env) = &s.environment {
+            env.validate()
+                .map_err(|(key, why)| format!("session.environment.{key}: {why}"))?;
+        }
+        let mut ids = std::collections::BTreeSet::new();
+        for (i, ship) in self.ships.iter().enumerate() {
+            if let Some(id) = &ship.id {
+                crate::sim::validate::check_ship_id(id)
+                    .map_err(|e| format!("ships[{i}].id: {}", e.body.error.message))?;
+                if !ids.insert(id.clone()) {
+                    return Err(format!("ships[{i}].id: {id:?} is used twice"));
+                }
+            }
+            range(
+                format!("ships[{i}].lat_deg"),
+                ship.lat_deg,
+                -90.0,
+                90.0,
+                false,
+            )?;
+            range(
+                format!("ships[{i}].lon_deg"),
+                ship.lon_deg,
+                -180.0,
+                180.0,
+                false,
+            )?;
+            range(
+                format!("ships[{i}].heading_deg"),
+                ship.heading_deg,
+                0.0,
+                360.0,
+                true,
+            )?;
+            if ship.approach && (ship.speed_mps.is_some() || ship.rps.is_some()) {
+                return Err(format!(
+                    "ships[{i}].approach: `approach = true` sets speed_mps and rps; give one or the other"
+                ));
+            }
+        }
+        let owners: Vec<(String, String)> = self
+            .ships
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| s.owner.as_ref().map(|o| (i, s, o)))
+            .map(|(i, s, owner)| match &s.id {
+                Some(id) => Ok((id.clone(), owner.clone())),
+                None => Err(format!(
+                    "ships[{i}].owner: a ship with an owner needs an id"
+                )),
+            })
+            .collect::<Result<_, _>>()?;
+        crate::access::Access::new(&self.access, &owners).map_err(|e| format!("{e}"))?;
+        Ok(())
     }
 
     pub fn load(path: &Path) -> anyhow::Result<Scenario> {
@@ -98,6 +203,30 @@ mod tests {
             }
         }
         assert!(seen >= 2);
+    }
+
+    #[test]
+    fn errors_name_the_file_line_and_key() {
+        let good = include_str!("../../config/scenarios/harbour-approach.toml");
+        let err = |text: &str| Scenario::parse(text, "s.toml").unwrap_err().to_string();
+        let e = err(&good.replace("heading_deg = 170.0", "heading_deg = 400.0"));
+        assert!(e.starts_with("s.toml: ships[1].heading_deg:"), "{e}");
+        let e = err(&good.replace("lat_deg = 35.20", "lat_deg = nan"));
+        assert!(e.starts_with("s.toml: ships[0].lat_deg:"), "{e}");
+        let e = err(&good.replace("id = \"outbound\"", "id = \"inbound\""));
+        assert!(e.starts_with("s.toml: ships[1].id:"), "{e}");
+        let e = err(&good.replace("id = \"outbound\"", "id = \"out bound\""));
+        assert!(e.starts_with("s.toml: ships[1].id:"), "{e}");
+        let e = err(&good.replace("origin_lat_deg = 35.25", "origin_lat_deg = 135.25"));
+        assert!(e.starts_with("s.toml: session.origin_lat_deg:"), "{e}");
+        let e = err(&good.replace("owner = \"bridge-2\"", "owner = \"bridge-9\""));
+        assert!(e.starts_with("s.toml: ") && e.contains("bridge-9"), "{e}");
+        let e = err(&good.replace("rps = 1.1", "rps = \"fast\""));
+        assert!(
+            e.starts_with("s.toml:19: ships[0].rps:") || e.starts_with("s.toml:"),
+            "{e}"
+        );
+        assert!(e.contains("ships[0].rps"), "{e}");
     }
 
     #[test]

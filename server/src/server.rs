@@ -63,6 +63,10 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
         tracing::warn!("no access tokens configured: every client may do everything");
     }
     let sim = Simulation::new(&config.session, registry.clone(), &initial)?;
+    // One limiter for every transport, so a client's orders count once whichever way
+    // they come.
+    let limiter = Arc::new(config.limits.rate_limiter());
+    let max_http_connections = config.limits.max_http_connections;
     let schedule = sim.schedule();
 
     let listener = tokio::net::TcpListener::bind(config.http.listen)
@@ -99,7 +103,8 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
     };
     let recorder = if config.recording.enabled {
         let scenario = scenario(&config, &initial);
-        match recorder::start_with(&config.recording, info.clone(), Some(&scenario)) {
+        let cap = config.limits.record_dir_max_bytes();
+        match recorder::start_with_cap(&config.recording, info.clone(), Some(&scenario), cap) {
             Ok((sink, handle)) => {
                 sinks.push(sink);
                 Some(handle)
@@ -159,6 +164,7 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
         config.http.body_limit_bytes,
     );
     api.access = access;
+    api.limiter = limiter;
     api.status
         .push(("recording", recorder_status(recorder.clone())));
     let zenoh_info = serde_json::json!({
@@ -171,11 +177,10 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
     let app = http::router(api);
     let (http_stop, stopped) = oneshot::channel::<()>();
     let http_task = tokio::spawn(async move {
-        axum::serve(listener, app)
-            .with_graceful_shutdown(async {
-                let _ = stopped.await;
-            })
-            .await
+        http::serve(listener, app, max_http_connections, async {
+            let _ = stopped.await;
+        })
+        .await
     });
     tracing::info!(%http_addr, ?zenoh_endpoints, ?recording, ?foxglove_port, "server started");
 

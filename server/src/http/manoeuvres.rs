@@ -13,6 +13,7 @@ use axum::Json;
 use client_proto::{ManoeuvreSpec, ManoeuvreStatus};
 
 use super::auth::principal;
+use super::client::{take_order, Peer};
 use super::error::body_bytes;
 use super::ships::ask;
 use super::ApiState;
@@ -22,11 +23,13 @@ use crate::sim::messages::{ApiError, Request};
 pub async fn start(
     State(api): State<ApiState>,
     Path(id): Path<String>,
+    Peer(peer): Peer,
     headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<impl IntoResponse, ApiError> {
     let who = principal(&api, &headers)?;
     who.may_steer(&id)?;
+    take_order(&api, &who, peer)?;
     let spec: ManoeuvreSpec = decode_json(&body_bytes(body, api.body_limit)?)?;
     let status = ask(&api, |reply| Request::StartManoeuvre {
         id,

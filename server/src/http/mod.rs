@@ -5,8 +5,14 @@
 //! checked there by the rules every transport shares. Bodies are read as bytes and
 //! decoded as JSON whatever their `Content-Type`, so `curl -d '{...}'` works, and every
 //! error, the framework's own included, is the shared JSON error body.
+//!
+//! Overload: helm orders and manoeuvre starts take a token from the shared
+//! [`RateLimiter`] (per token, or per connection without tokens: 429 `rate_limited`),
+//! and [`serve`] caps the open connections (503 `too_many_connections` beyond).
 
 mod auth;
+mod client;
+mod connections;
 mod environment;
 mod error;
 mod info;
@@ -24,10 +30,12 @@ use client_proto::ModelInfo;
 use tokio::sync::watch;
 
 use crate::access::Access;
+use crate::limits::RateLimiter;
 use crate::ships::ShipRegistry;
 use crate::sim::messages::{Requests, TickFrame};
 use crate::sim::SimStats;
 
+pub use connections::{ClientAddr, LimitedListener};
 pub use info::{model_info, OPENAPI_JSON};
 
 /// A component's status for `/health` (the recorder's, say), read on each request.
@@ -49,6 +57,8 @@ pub struct ApiState {
     pub status: Vec<(&'static str, StatusFn)>,
     /// The token table (open: everything allowed).
     pub access: Arc<Access>,
+    /// Helm orders per client (unlimited unless set from `[limits]`).
+    pub limiter: Arc<RateLimiter>,
 }
 
 impl ApiState {
@@ -72,6 +82,7 @@ impl ApiState {
             body_limit,
             status: Vec::new(),
             access: Arc::new(Access::default()),
+            limiter: Arc::new(RateLimiter::unlimited()),
         }
     }
 }
@@ -123,6 +134,24 @@ pub fn router(state: ApiState) -> Router {
         .layer(DefaultBodyLimit::max(body_limit))
         .layer(axum::middleware::map_response(error::json_errors))
         .with_state(state)
+}
+
+/// Serves `app` on `listener` until `shutdown` resolves, with at most `max_connections`
+/// open connections at once (0: no cap) and each request's peer address known to the
+/// rate limiter.
+pub async fn serve(
+    listener: tokio::net::TcpListener,
+    app: Router,
+    max_connections: usize,
+    shutdown: impl std::future::Future<Output = ()> + Send + 'static,
+) -> std::io::Result<()> {
+    let listener = LimitedListener::new(listener, max_connections);
+    axum::serve(
+        listener,
+        app.into_make_service_with_connect_info::<ClientAddr>(),
+    )
+    .with_graceful_shutdown(shutdown)
+    .await
 }
 
 #[cfg(test)]

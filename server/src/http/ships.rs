@@ -23,6 +23,7 @@ use serde::Serialize;
 use tokio::sync::oneshot;
 
 use super::auth::principal;
+use super::client::{take_order, Peer};
 use super::error::body_bytes;
 use super::ApiState;
 use crate::sim::decode::decode_json;
@@ -139,10 +140,14 @@ pub async fn remove(
 pub async fn helm(
     State(api): State<ApiState>,
     Path(id): Path<String>,
+    Peer(peer): Peer,
     headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<(StatusCode, Json<serde_json::Value>), ApiError> {
-    principal(&api, &headers)?.may_steer(&id)?;
+    let who = principal(&api, &headers)?;
+    who.may_steer(&id)?;
+    // Before decoding: a flood of garbage costs its sender its tokens too.
+    take_order(&api, &who, peer)?;
     let command: HelmCommand = decode_json(&body_bytes(body, api.body_limit)?)?;
     let ack = submit_helm(&api, id, command, OrderSource::Http).await?;
     Ok((StatusCode::ACCEPTED, Json(ack)))

@@ -24,6 +24,7 @@ mod json_seq;
 mod layout;
 mod log;
 mod recording;
+mod retention;
 mod scenario;
 mod scene;
 pub mod schemas;
@@ -43,13 +44,14 @@ pub use handle::RecorderHandle;
 pub use layout::topics;
 pub use log::Log;
 pub use recording::{hulls_of, EnvironmentRecord, RecorderReport, Recording, SCENE_REFRESH_S};
+pub use retention::{enforce_cap, RetentionReport};
 pub use scenario::{Scenario, SCENARIO_MEDIA_TYPE, SCENARIO_METADATA};
 pub use scene::{Hull, Hulls, SceneUpdate};
 pub use schemas::{FLEET_STATE, GEOJSON, HELM_RECORD, LOCATION_FIX, SHIP_EVENT, SHIP_STATE};
 pub use session::{log_time_ns, SessionInfo, MODEL_METADATA_PREFIX, SESSION_METADATA};
 pub use status::{RecorderState, RecorderStatus};
 pub use tf::{ship_frame, FrameTransforms, WORLD_FRAME};
-pub use thread::{start, start_with, FRAME_QUEUE};
+pub use thread::{start, start_with, start_with_cap, FRAME_QUEUE};
 
 /// The `[recording]` table of the server configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

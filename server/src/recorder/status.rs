@@ -34,6 +34,9 @@ pub struct RecorderStatus {
     /// Frames received after a failure, not recorded.
     pub frames_unwritten: u64,
     pub last_error: Option<String>,
+    /// Old recordings removed to keep the record directory under its cap.
+    #[serde(default)]
+    pub recordings_removed: u64,
 }
 
 /// The status shared between the sink, the recorder thread and the handle.
@@ -54,6 +57,7 @@ impl SharedStatus {
                 frames_dropped: 0,
                 frames_unwritten: 0,
                 last_error: None,
+                recordings_removed: 0,
             }),
             frames_dropped: AtomicU64::new(0),
         }

@@ -4,17 +4,20 @@
 //! fed by a bounded queue the loop never waits on. A disk error ends the recording but not
 //! the thread: it keeps draining frames (counting them) so the loop sees a healthy sink and
 //! the session goes on. Between frames the thread still flushes on time, so a paused
-//! session's last chunk reaches the disk too.
+//! session's last chunk reaches the disk too. With a directory cap the thread also keeps
+//! the record directory under it (see [`super::retention`]), at start and every
+//! [`RETENTION_PERIOD`], off the tick loop like everything else on the disk.
 
 use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError};
 use std::sync::Arc;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use anyhow::{anyhow, Context};
 
 use super::file::create_unique;
 use super::handle::RecorderHandle;
 use super::recording::{RecorderReport, Recording};
+use super::retention::enforce_cap;
 use super::scenario::Scenario;
 use super::session::SessionInfo;
 use super::sink::RecorderSink;
@@ -24,6 +27,9 @@ use crate::sim::messages::{FrameSink, TickFrame};
 
 /// Frames the recorder may fall behind by before the loop's offers are refused.
 pub const FRAME_QUEUE: usize = 32;
+
+/// How often the record directory's size is checked against its cap while recording.
+pub const RETENTION_PERIOD: Duration = Duration::from_secs(10);
 
 /// Starts recording the session into a new file in `settings.dir`.
 pub fn start(
@@ -38,6 +44,17 @@ pub fn start_with(
     settings: &RecorderSettings,
     info: SessionInfo,
     scenario: Option<&Scenario>,
+) -> anyhow::Result<(Box<dyn FrameSink>, RecorderHandle)> {
+    start_with_cap(settings, info, scenario, None)
+}
+
+/// [`start_with`], keeping the record directory under `dir_max_bytes` (oldest
+/// recordings removed first; `None`: no cap).
+pub fn start_with_cap(
+    settings: &RecorderSettings,
+    info: SessionInfo,
+    scenario: Option<&Scenario>,
+    dir_max_bytes: Option<u64>,
 ) -> anyhow::Result<(Box<dyn FrameSink>, RecorderHandle)> {
     let (file, path) = create_unique(&settings.dir, info.started_unix_ns)
         .with_context(|| format!("cannot create a recording in {}", settings.dir.display()))?;
@@ -61,7 +78,7 @@ pub fn start_with(
     let thread_status = status.clone();
     let thread = std::thread::Builder::new()
         .name("recorder".into())
-        .spawn(move || run(recording, queue, &thread_status, poll))
+        .spawn(move || run(recording, queue, &thread_status, poll, dir_max_bytes))
         .context("cannot start the recorder thread")?;
     tracing::info!(path = %path.display(), "recording");
     let sink = RecorderSink::new(frames, status.clone());
@@ -73,9 +90,20 @@ fn run(
     queue: Receiver<Arc<TickFrame>>,
     status: &SharedStatus,
     poll: Duration,
+    dir_max_bytes: Option<u64>,
 ) -> anyhow::Result<RecorderReport> {
     let mut recording = Some(recording);
+    let mut next_retention = Instant::now();
     loop {
+        if let (Some(cap), Some(rec)) = (dir_max_bytes, recording.as_ref()) {
+            if Instant::now() >= next_retention {
+                next_retention = Instant::now() + RETENTION_PERIOD;
+                let path = rec.path().to_owned();
+                let dir = path.parent().unwrap_or(std::path::Path::new("."));
+                let report = enforce_cap(dir, cap, Some(&path));
+                status.update(|s| s.recordings_removed += report.removed.len() as u64);
+            }
+        }
         match queue.recv_timeout(poll) {
             Ok(frame) => {
                 if let Some(rec) = recording.as_mut() {

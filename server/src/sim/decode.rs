@@ -3,7 +3,11 @@
 //! HTTP bodies and Zenoh payloads go through [`decode_json`], so a malformed or mistyped
 //! order gets the same error whichever way it came: 400 `malformed_json` for text that is
 //! not JSON, 422 `invalid_field` (naming the field) for JSON of the wrong shape: a wrong
-//! type, an unknown or missing field, a number that is not finite.
+//! type, an unknown or missing field, a number that is not finite; and 422 `out_of_range`
+//! naming the field for a number too large for an f64 (`1e999`). JSON has no infinities,
+//! so serde_json refuses such a number while parsing, as if it were a syntax error; but
+//! to the user it is a value beyond every limit, so it is reported like any other value
+//! beyond a limit, at the path where the parser stopped.
 
 use serde::de::DeserializeOwned;
 
@@ -13,6 +17,18 @@ use super::messages::ApiError;
 pub fn decode_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
     // Syntax first: a body that is not JSON at all is a 400, not a 422.
     let value: serde_json::Value = serde_json::from_slice(bytes).map_err(|e| {
+        if e.to_string().starts_with("number out of range") {
+            let field = path_at(bytes, e.line(), e.column());
+            return ApiError::new(
+                422,
+                "out_of_range",
+                format!(
+                    "{} is a number too large to be represented (beyond ±1.8e308)",
+                    field.as_deref().unwrap_or("the body")
+                ),
+                field.as_deref(),
+            );
+        }
         ApiError::new(
             400,
             "malformed_json",
@@ -46,6 +62,75 @@ pub fn decode_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
             .unwrap_or(path);
         ApiError::new(422, "invalid_field", inner, Some(field.as_str()))
     })
+}
+
+/// The path (`a.b[2].c`, as serde_path_to_error spells it) of the value being parsed at
+/// `line`:`column` (1-based, as serde_json reports them) of `bytes`, a JSON text that is
+/// well formed up to there; `None` at the top level.
+fn path_at(bytes: &[u8], line: usize, column: usize) -> Option<String> {
+    let mut offset = 0;
+    for _ in 1..line {
+        offset += bytes[offset..].iter().position(|&b| b == b'\n')? + 1;
+    }
+    let end = (offset + column).min(bytes.len());
+    enum Frame {
+        Object { key: Option<String> },
+        Array { index: usize },
+    }
+    let mut stack: Vec<Frame> = Vec::new();
+    let mut expect_key = false;
+    let mut i = 0;
+    while i < end {
+        match bytes[i] {
+            b'{' => {
+                stack.push(Frame::Object { key: None });
+                expect_key = true;
+            }
+            b'[' => stack.push(Frame::Array { index: 0 }),
+            b'}' | b']' => {
+                stack.pop();
+                expect_key = false;
+            }
+            b',' => match stack.last_mut() {
+                Some(Frame::Array { index }) => *index += 1,
+                Some(Frame::Object { .. }) => expect_key = true,
+                None => {}
+            },
+            b'"' => {
+                let start = i + 1;
+                i += 1;
+                while i < end && bytes[i] != b'"' {
+                    i += if bytes[i] == b'\\' { 2 } else { 1 };
+                }
+                if expect_key {
+                    if let Some(Frame::Object { key }) = stack.last_mut() {
+                        let raw = &bytes[start..i.min(end)];
+                        let quoted = [b"\"", raw, b"\""].concat();
+                        *key = serde_json::from_slice::<String>(&quoted)
+                            .ok()
+                            .or_else(|| Some(String::from_utf8_lossy(raw).into_owned()));
+                    }
+                    expect_key = false;
+                }
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    let mut path = String::new();
+    for frame in &stack {
+        match frame {
+            Frame::Object { key: Some(key) } => {
+                if !path.is_empty() {
+                    path.push('.');
+                }
+                path.push_str(key);
+            }
+            Frame::Object { key: None } => {}
+            Frame::Array { index } => path.push_str(&format!("[{index}]")),
+        }
+    }
+    (!path.is_empty()).then_some(path)
 }
 
 /// The first `` `name` `` in a serde error message.
@@ -92,6 +177,41 @@ mod tests {
     #[test]
     fn non_objects_are_refused() {
         assert_eq!(decode_json::<HelmOrder>(b"[1]").unwrap_err().status, 422);
-        assert_eq!(decode_json::<HelmOrder>(b"1e999").unwrap_err().status, 400);
+        let e = decode_json::<HelmOrder>(b"1e999").unwrap_err();
+        assert_eq!((e.status, e.body.error.field), (422, None));
+    }
+
+    #[test]
+    fn a_number_beyond_f64_is_out_of_range_at_its_field() {
+        let field = |body: &str| {
+            let e = decode_json::<serde_json::Value>(body.as_bytes()).unwrap_err();
+            assert_eq!(
+                (e.status, e.body.error.code.as_str()),
+                (422, "out_of_range")
+            );
+            e.body.error.field
+        };
+        assert_eq!(
+            field(r#"{"rudder_deg": 1e999}"#).as_deref(),
+            Some("rudder_deg")
+        );
+        assert_eq!(
+            field(r#"{"rps": 1, "rudder_deg": -1E+400}"#).as_deref(),
+            Some("rudder_deg")
+        );
+        assert_eq!(
+            field("{\"a\": {\"b\": [1, 2,\n {\"c\": 9e9999}]}}").as_deref(),
+            Some("a.b[2].c")
+        );
+        assert_eq!(
+            field(r#"{"x": {"y": 1}, "q\"z": [{}, 1e999]}"#).as_deref(),
+            Some("q\"z[1]")
+        );
+        // Through the typed decoder too, whatever the type.
+        let e = decode_json::<HelmOrder>(br#"{"rudder_deg": 1e999}"#).unwrap_err();
+        assert_eq!(e.body.error.field.as_deref(), Some("rudder_deg"));
+        // A merely large number is a value for the range checks, not an overflow.
+        let o: HelmOrder = decode_json(br#"{"rudder_deg": 1e300}"#).unwrap();
+        assert_eq!(o.rudder_deg, Some(1e300));
     }
 }
