@@ -159,8 +159,11 @@ pub struct ConfigError {
 
 /// Parses configuration text; `source_name` names it in errors.
 pub fn parse(text: &str, source_name: &str) -> Result<ServerConfig, ConfigError> {
-    let deserializer =
-        toml::Deserializer::parse(text).map_err(|e| toml_error(&e, text, source_name, ""))?;
+    let deserializer = toml::Deserializer::parse(text).map_err(|e| {
+        let mut error = toml_error(&e, text, source_name, "");
+        error.message = crate::ships::syntax_message(&e, text);
+        error
+    })?;
     serde_path_to_error::deserialize(deserializer).map_err(|e| {
         let path = e.path().to_string();
         toml_error(e.inner(), text, source_name, &path)

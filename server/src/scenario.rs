@@ -54,8 +54,9 @@ impl Scenario {
             }
             None => source_name.to_owned(),
         };
-        let de = toml::Deserializer::parse(text)
-            .map_err(|e| anyhow::anyhow!("{}: {}", at(&e), e.message()))?;
+        let de = toml::Deserializer::parse(text).map_err(|e| {
+            anyhow::anyhow!("{}: {}", at(&e), crate::ships::syntax_message(&e, text))
+        })?;
         let scenario: Scenario = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
             anyhow::anyhow!("{}: {path}: {}", at(e.inner()), e.inner().message())

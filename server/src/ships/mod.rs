@@ -125,7 +125,7 @@ pub fn parse(text: &str, file: &str) -> Result<ShipModel, LoadError> {
     };
     let de = toml::Deserializer::parse(text).map_err(|e| LoadError {
         file: located(&e),
-        message: e.message().to_owned(),
+        message: syntax_message(&e, text),
     })?;
     // serde_path_to_error names the key even where toml's own span cannot.
     let spec: ShipSpec = serde_path_to_error::deserialize(de).map_err(|e| {
@@ -171,6 +171,36 @@ fn hydro_error(text: &str) -> Option<String> {
     }
 }
 
+/// A TOML syntax error's message with the line it points at, so that the key is named
+/// even where the parser's own message does not name it (a duplicate key, a bad value).
+pub fn syntax_message(e: &toml::de::Error, text: &str) -> String {
+    let Some(span) = e.span() else {
+        return e.message().to_owned();
+    };
+    let short = |s: &str| {
+        let s = s.trim();
+        (!s.is_empty() && s.len() <= 80 && !s.contains('\n')).then(|| s.to_owned())
+    };
+    let line_around = |at: usize| {
+        let at = at.min(text.len());
+        let start = text[..at].rfind('\n').map_or(0, |i| i + 1);
+        let end = text[at..].find('\n').map_or(text.len(), |i| at + i);
+        (start, &text[start..end])
+    };
+    let (start, line) = line_around(span.start);
+    // At the very start of a line the fault is at the end of the one before.
+    let snippet =
+        if span.start == start && start > 0 && text.get(span.clone()).and_then(short).is_none() {
+            short(line_around(start - 1).1)
+        } else {
+            short(line)
+        };
+    match snippet {
+        Some(s) => format!("{}: `{s}`", e.message()),
+        None => e.message().to_owned(),
+    }
+}
+
 fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
 }
@@ -210,6 +240,10 @@ mod tests {
             e.message.contains("hydro") && e.message.contains("tau"),
             "{e}"
         );
+
+        let twice = good.replace("tau = 1.45\n", "tau = 1.45\ntau = 1.5\n");
+        let e = parse(&twice, "t.toml").unwrap_err();
+        assert!(e.message.contains("tau"), "{e}");
 
         let family = good.replace("family = \"paper\"", "family = \"abkowitz\"");
         let e = parse(&family, "u.toml").unwrap_err();
