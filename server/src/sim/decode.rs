@@ -44,7 +44,7 @@ pub fn decode_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
             None,
         ));
     }
-    serde_path_to_error::deserialize(value).map_err(|e| {
+    serde_path_to_error::deserialize(value.clone()).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner().to_string();
         // A missing field is reported at its parent's path: name the field itself.
@@ -60,8 +60,51 @@ pub fn decode_json<T: DeserializeOwned>(bytes: &[u8]) -> Result<T, ApiError> {
                 }
             })
             .unwrap_or(path);
+        // An internally tagged enum (a manoeuvre's `kind`) buffers its content, and the
+        // path is lost: find the one top-level field the message is about.
+        let field = if field == "." {
+            field_of_message(&value, &inner).unwrap_or(field)
+        } else {
+            field
+        };
         ApiError::new(422, "invalid_field", inner, Some(field.as_str()))
     })
+}
+
+/// The one top-level field of `body` whose value serde's `message` describes: the
+/// value of an unknown variant (`` unknown variant `x` ``) or of the wrong type
+/// (`` invalid type: string "x" ``, `` invalid type: map ``, ...).
+fn field_of_message(body: &serde_json::Value, message: &str) -> Option<String> {
+    use serde_json::Value;
+    let object = body.as_object()?;
+    let token = quoted_name(message).or_else(|| {
+        let start = message.find('"')? + 1;
+        let len = message[start..].find('"')?;
+        Some(message[start..start + len].to_owned())
+    });
+    let matches = |v: &Value| -> bool {
+        if message.starts_with("unknown variant") {
+            let t = token.as_deref().unwrap_or("");
+            return v.as_str() == Some(t) || v.as_object().is_some_and(|o| o.contains_key(t));
+        }
+        let Some(kind) = message.strip_prefix("invalid type: ") else {
+            return false;
+        };
+        match v {
+            Value::String(s) => kind.starts_with("string") && token.as_deref() == Some(s),
+            Value::Object(_) => kind.starts_with("map"),
+            Value::Array(_) => kind.starts_with("sequence"),
+            Value::Bool(b) => kind.starts_with(&format!("boolean `{b}`")),
+            Value::Number(n) => {
+                (kind.starts_with("integer") || kind.starts_with("floating point"))
+                    && token.as_deref().and_then(|t| t.parse::<f64>().ok()) == n.as_f64()
+            }
+            Value::Null => kind.starts_with("null"),
+        }
+    };
+    let mut found = object.iter().filter(|(_, v)| matches(v)).map(|(k, _)| k);
+    let first = found.next()?;
+    found.next().is_none().then(|| first.clone())
 }
 
 /// The path (`a.b[2].c`, as serde_path_to_error spells it) of the value being parsed at
@@ -179,6 +222,33 @@ mod tests {
         assert_eq!(decode_json::<HelmOrder>(b"[1]").unwrap_err().status, 422);
         let e = decode_json::<HelmOrder>(b"1e999").unwrap_err();
         assert_eq!((e.status, e.body.error.field), (422, None));
+    }
+
+    #[test]
+    fn a_tagged_enum_still_names_the_field() {
+        use client_proto::ManoeuvreSpec;
+        let field = |body: &str| {
+            let e = decode_json::<ManoeuvreSpec>(body.as_bytes()).unwrap_err();
+            assert_eq!(e.status, 422);
+            e.body.error.field.unwrap()
+        };
+        assert_eq!(
+            field(r#"{"kind": "turning", "rudder_deg": 35, "approach": "x"}"#),
+            "approach"
+        );
+        assert_eq!(
+            field(r#"{"kind": "turning", "rudder_deg": 35, "approach": {"x": 1}}"#),
+            "approach"
+        );
+        assert_eq!(
+            field(r#"{"kind": "turning", "rudder_deg": "hard"}"#),
+            "rudder_deg"
+        );
+        assert_eq!(
+            field(r#"{"kind": "turning", "rudder_deg": [1]}"#),
+            "rudder_deg"
+        );
+        assert_eq!(field(r#"{"kind": "spin", "rudder_deg": 35}"#), "kind");
     }
 
     #[test]
