@@ -436,6 +436,11 @@ fn the_api_answers_generated_requests_as_its_document_says() {
             Expect::Exactly(s, c, f) => {
                 prop_assert_eq!((status, code, field), (*s, *c, f.as_deref()), "{}", what);
             }
+            // The manoeuvre schema cannot say which fields go with which `kind`, so a
+            // generated body may be wrong twice over: a 422 naming some field.
+            Expect::Field(s, _) if o.path.ends_with("/manoeuvres") => {
+                prop_assert!(status == *s && field.is_some(), "{} -> {}", what, v);
+            }
             Expect::Field(s, f) => {
                 prop_assert_eq!((status, field), (*s, Some(f.as_str())), "{} -> {}", what, v);
             }
