@@ -391,7 +391,7 @@ async fn a_helm_flood_over_both_transports_does_not_delay_the_other_ships() {
                     .await
                     .unwrap();
                 n += 1;
-                if n % 64 == 0 {
+                if n.is_multiple_of(64) {
                     tokio::task::yield_now().await;
                 }
             }
