@@ -83,6 +83,7 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
             requests: sim.requests(),
             latest: sim.latest(),
             access: access.clone(),
+            limiter: limiter.clone(),
             process_id: config.session.process_id.clone(),
         };
         let (sink, handle) = zenoh_io::start(&config.zenoh, inputs)

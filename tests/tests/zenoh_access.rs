@@ -54,6 +54,10 @@ struct Session2 {
 
 impl Session2 {
     async fn start() -> Self {
+        Self::start_with(|_| {}).await
+    }
+
+    async fn start_with(tweak: impl FnOnce(&mut ServerConfig)) -> Self {
         let endpoint = format!("tcp/127.0.0.1:{}", free_port());
         let mut c = ServerConfig::default();
         c.http.listen = "127.0.0.1:0".parse().unwrap();
@@ -77,6 +81,7 @@ impl Session2 {
                 token("watcher", Role::Observer, "observer-secret", &[]),
             ],
         };
+        tweak(&mut c);
         let server = server::start(c).await.unwrap();
         let client_settings = ZenohSettings {
             mode: "client".into(),
@@ -329,5 +334,30 @@ async fn only_the_instructor_changes_the_environment_over_zenoh() {
         .unwrap();
     let env: Value = serde_json::from_slice(&reply.result().unwrap().payload().to_bytes()).unwrap();
     assert_eq!(env["wind_speed_mps"], 12.0);
+    s.close().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn zenoh_orders_share_the_senders_rate_limit() {
+    let s = Session2::start_with(|c| {
+        c.limits.orders_per_s = 0.5;
+        c.limits.burst = 3;
+    })
+    .await;
+    let mut verdicts = Vec::new();
+    for rudder in 1..=6 {
+        let body = format!(r#"{{"rudder_deg": {rudder}}}"#);
+        verdicts.push(match s.helm_get("alpha", &body, Some(BRIDGE)).await {
+            Ok(_) => "accepted".to_owned(),
+            Err(e) => e.error.code,
+        });
+    }
+    assert_eq!(&verdicts[..3], ["accepted"; 3], "{verdicts:?}");
+    assert!(
+        verdicts[3..].iter().all(|v| v == "rate_limited"),
+        "{verdicts:?}"
+    );
+    // The refused orders changed nothing: the last accepted one stands.
+    s.until_rudder_order("alpha", 3.0).await;
     s.close().await;
 }

@@ -16,6 +16,7 @@ use std::time::Duration;
 use client_proto::{ErrorBody, HelmAck, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState};
 use tokio::sync::watch;
 use wheelhouse::access::Access;
+use wheelhouse::limits::RateLimiter;
 use wheelhouse::sim::messages::{ApiError, FrameSink, Request, TickFrame};
 use wheelhouse::zenoh_io::{self, zenoh_config, ZenohHandle, ZenohSettings};
 use zenoh::sample::SampleKind;
@@ -268,6 +269,7 @@ impl Harness {
             requests,
             latest: latest_rx,
             access: Arc::new(Access::default()),
+            limiter: Arc::new(RateLimiter::unlimited()),
             process_id: "p1".into(),
         };
         let (sink, handle) = zenoh_io::start(&settings, inputs).await.unwrap();

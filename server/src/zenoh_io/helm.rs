@@ -10,7 +10,7 @@
 //! another process of the session are left to that process, so no order is applied twice.
 //!
 //! Each order is checked like an HTTP one: the credential (the attachment `bearer <token>`)
-//! against the ship, then the body with the same decoder, then handed to the tick loop
+//! against the ship, the sender's order rate (the same limiter as HTTP's), then the body with the same decoder, then handed to the tick loop
 //! without waiting. A put has nobody to answer, so a refusal is logged and published on the
 //! ship's events key; a get is answered with the `HelmAck` or with `reply_err` carrying the
 //! JSON error body HTTP would send. These run as Zenoh callbacks, so nothing here blocks:
@@ -31,6 +31,7 @@ use super::credential::principal;
 use super::directory::Directory;
 use super::keys::Keys;
 use crate::access::Access;
+use crate::limits::{ClientKey, RateLimiter};
 use crate::sim::decode::decode_json;
 use crate::sim::helm_command::{ack_json, helm_request};
 use crate::sim::messages::{submit, ApiError, Requests, TickFrame};
@@ -44,6 +45,7 @@ pub struct HelmInput {
     pub session: Session,
     pub requests: Requests,
     pub access: Arc<Access>,
+    pub limiter: Arc<RateLimiter>,
     pub directory: Directory,
     pub latest: watch::Receiver<Arc<TickFrame>>,
     pub runtime: tokio::runtime::Handle,
@@ -144,7 +146,17 @@ impl HelmInput {
         attachment: Option<&ZBytes>,
         payload: &[u8],
     ) -> Result<HelmCommand, ApiError> {
-        principal(&self.access, attachment)?.may_steer(id)?;
+        let who = principal(&self.access, attachment)?;
+        who.may_steer(id)?;
+        // Counted before decoding, so a flood of garbage spends its sender's budget too.
+        // Zenoh 1.10 gives no stable sender identity, so without tokens every anonymous
+        // sender to one ship shares that ship's bucket: a flood stays on its ship.
+        let client = if self.access.is_open() {
+            ClientKey::zenoh(format_args!("ship/{id}"))
+        } else {
+            ClientKey::token(&who.name)
+        };
+        self.limiter.check(&client)?;
         decode_json::<HelmCommand>(payload)
     }
 

@@ -17,6 +17,7 @@ use super::publish::{Publishing, DECLARE_BUDGET};
 use super::sink::ZenohSink;
 use super::ZenohSettings;
 use crate::access::Access;
+use crate::limits::RateLimiter;
 use crate::sim::messages::{FrameSink, Requests, TickFrame};
 
 /// Frames the publishing task may fall behind by before the loop's offers are refused.
@@ -30,6 +31,8 @@ pub struct ZenohInputs {
     pub latest: watch::Receiver<Arc<TickFrame>>,
     /// Who may steer what (the attachment `bearer <token>`).
     pub access: Arc<Access>,
+    /// Orders per second per client, shared with HTTP.
+    pub limiter: Arc<RateLimiter>,
     /// This process's id in the session, in its owner tokens.
     pub process_id: String,
 }
@@ -81,6 +84,7 @@ pub async fn start(
         session: session.clone(),
         requests: inputs.requests,
         access: inputs.access,
+        limiter: inputs.limiter,
         directory: directory.clone(),
         latest: inputs.latest.clone(),
         runtime,
