@@ -274,7 +274,16 @@ proptest! {
                 let named = said.contains(&key);
                 // A dropped optional key may be refused for what it leaves behind
                 // (a missing table), which names that instead.
-                prop_assert!(named || how == 2, "line {i} `{}` -> {said}", out[i]);
+                // A value that is not TOML at all (`{`, an open string) is a syntax
+                // error, which the parser may only notice lines later: it is named by
+                // the file and the line where parsing failed instead.
+                let not_toml = matches!(how, 0 | 3)
+                    && toml::from_str::<toml::Table>(&format!("x = {value}")).is_err();
+                prop_assert!(
+                    named || how == 2 || (not_toml && said.starts_with("mangled.toml:")),
+                    "line {i} `{}` -> {said}",
+                    out[i]
+                );
             }
         }
     }
