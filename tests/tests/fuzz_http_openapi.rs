@@ -350,7 +350,10 @@ impl Harness {
         for k in ["tick", "sim_time_s"] {
             sim.as_object_mut().unwrap().remove(k);
         }
-        json!({ "ships": ships, "environment": get("/api/v1/environment").await, "sim": sim })
+        // The environment's `tick` is the latest frame's on a GET: time, not state.
+        let mut environment = get("/api/v1/environment").await;
+        environment.as_object_mut().unwrap().remove("tick");
+        json!({ "ships": ships, "environment": environment, "sim": sim })
     }
 }
 
