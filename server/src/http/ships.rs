@@ -16,9 +16,7 @@ use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap, StatusCode};
 use axum::response::IntoResponse;
 use axum::Json;
-use client_proto::{
-    CreateShip, HelmAck, HelmCommand, HelmOrder, OrderSource, PlaceShip, ShipState,
-};
+use client_proto::{CreateShip, HelmAck, HelmCommand, OrderSource, PlaceShip, ShipState};
 use serde::Serialize;
 use tokio::sync::oneshot;
 
@@ -27,6 +25,7 @@ use super::client::{take_order, Peer};
 use super::error::body_bytes;
 use super::ApiState;
 use crate::sim::decode::decode_json;
+use crate::sim::helm_command::{ack_json, helm_request};
 use crate::sim::messages::{submit, ApiError, Request, TickFrame};
 
 /// A ship's state as the HTTP API shows it: the state message, whose `autopilot` the
@@ -37,7 +36,7 @@ pub struct ShipView {
     pub state: ShipState,
 }
 
-fn view(_frame: &TickFrame, state: &ShipState) -> ShipView {
+fn view(state: &ShipState) -> ShipView {
     ShipView {
         state: state.clone(),
     }
@@ -49,7 +48,7 @@ pub async fn list(
 ) -> Result<Json<Vec<ShipView>>, ApiError> {
     principal(&api, &headers)?;
     let frame = api.latest.borrow().clone();
-    Ok(Json(frame.states.iter().map(|s| view(&frame, s)).collect()))
+    Ok(Json(frame.states.iter().map(view).collect()))
 }
 
 pub async fn get_one(
@@ -60,7 +59,7 @@ pub async fn get_one(
     principal(&api, &headers)?;
     let frame = api.latest.borrow().clone();
     find(&frame, &id)
-        .map(|s| Json(view(&frame, s)))
+        .map(|s| Json(view(s)))
         .ok_or_else(|| ApiError::new(404, "unknown_ship", format!("no ship with id {id:?}"), None))
 }
 
@@ -84,9 +83,7 @@ pub async fn place(
     })
     .await?;
     let shown = wait_for_frame(&api, |f| f.tick >= tick).await;
-    let state = shown
-        .as_deref()
-        .and_then(|f| find(f, &id).map(|s| view(f, s)));
+    let state = shown.as_deref().and_then(|f| find(f, &id).map(view));
     Ok(Json(serde_json::json!({
         "id": id,
         "applied_tick": tick,
@@ -154,45 +151,8 @@ pub async fn submit_helm(
     command: HelmCommand,
     source: OrderSource,
 ) -> Result<serde_json::Value, ApiError> {
-    let ack: HelmAck = match command.heading_deg {
-        Some(heading_deg) => {
-            if command.rudder_deg.is_some() {
-                return Err(ApiError::new(
-                    422,
-                    "invalid_field",
-                    "`rudder_deg` and `heading_deg` exclude each other: a rudder order \
-                     disengages the autopilot",
-                    Some("rudder_deg"),
-                ));
-            }
-            ask(api, |reply| Request::Autopilot {
-                id,
-                heading_deg,
-                rps: command.rps,
-                source,
-                reply: Some(reply),
-            })
-            .await?
-        }
-        None => {
-            let order = HelmOrder {
-                rudder_deg: command.rudder_deg,
-                rps: command.rps,
-            };
-            ask(api, |reply| Request::Helm {
-                id,
-                order,
-                source,
-                reply: Some(reply),
-            })
-            .await?
-        }
-    };
-    let mut json = serde_json::to_value(&ack).expect("acks serialise");
-    if let Some(h) = command.heading_deg {
-        json["order"]["heading_deg"] = serde_json::json!(h);
-    }
-    Ok(json)
+    let ack: HelmAck = try_ask(api, |reply| helm_request(id, command, source, Some(reply))).await?;
+    Ok(ack_json(&ack, &command))
 }
 
 fn find<'a>(frame: &'a TickFrame, id: &str) -> Option<&'a ShipState> {
@@ -209,8 +169,16 @@ pub(super) async fn ask<T>(
     api: &ApiState,
     request: impl FnOnce(oneshot::Sender<Result<T, ApiError>>) -> Request,
 ) -> Result<T, ApiError> {
+    try_ask(api, |reply| Ok(request(reply))).await
+}
+
+/// [`ask`], for a request that may be refused while it is being made.
+pub(super) async fn try_ask<T>(
+    api: &ApiState,
+    request: impl FnOnce(oneshot::Sender<Result<T, ApiError>>) -> Result<Request, ApiError>,
+) -> Result<T, ApiError> {
     let (tx, rx) = oneshot::channel();
-    submit(&api.requests, request(tx))?;
+    submit(&api.requests, request(tx)?)?;
     // The loop answers between ticks; a loop that does not answer within many ticks is
     // stuck, and the client is better told so than left waiting.
     let patience = api.tick_period * 20 + std::time::Duration::from_secs(2);

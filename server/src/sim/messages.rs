@@ -8,9 +8,8 @@
 use std::sync::Arc;
 
 use client_proto::{
-    AutopilotStatus, CreateShip, ErrorBody, HelmAck, HelmOrder, HelmRecord, ManoeuvreSpec,
-    ManoeuvreStatus, OrderSource, PlaceShip, SessionEvent, ShipEvent, ShipState, SimStatus,
-    SimUpdate,
+    CreateShip, ErrorBody, HelmAck, HelmOrder, HelmRecord, ManoeuvreSpec, ManoeuvreStatus,
+    OrderSource, PlaceShip, SessionEvent, ShipEvent, ShipState, SimStatus, SimUpdate,
 };
 use tokio::sync::oneshot;
 use wheelhouse_physics::EnvironmentSpec;
@@ -116,8 +115,6 @@ pub struct TickFrame {
     pub environment: Arc<EnvironmentSpec>,
     /// Whether this tick is the first with `environment` (frame 0, and every change).
     pub environment_changed: bool,
-    /// The autopilot of every ship that has one engaged, by ship id.
-    pub autopilots: Vec<(String, AutopilotStatus)>,
     /// Ships removed since the previous frame.
     pub removed: Vec<String>,
     /// Set on the last frame of a run: sinks finish their work and close.

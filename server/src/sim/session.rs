@@ -490,7 +490,6 @@ impl Session {
             session_events: std::mem::take(&mut self.session_events),
             environment: self.env_spec.clone(),
             environment_changed: std::mem::take(&mut self.env_changed),
-            autopilots: self.autopilot_statuses(),
             last,
         }
     }

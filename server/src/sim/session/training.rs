@@ -9,8 +9,8 @@
 //! is recorded with that tick).
 
 use client_proto::{
-    AutopilotStatus, HelmAck, HelmOrder, HelmRecord, ManoeuvreSpec, ManoeuvreStatus, OrderSource,
-    PlaceShip, SessionEvent, SimStatus, SimUpdate,
+    HelmAck, HelmOrder, HelmRecord, ManoeuvreSpec, ManoeuvreStatus, OrderSource, PlaceShip,
+    SessionEvent, SimStatus, SimUpdate,
 };
 
 use super::{unix_ms_now, unknown_ship, Action, Pilot, Session};
@@ -315,16 +315,6 @@ impl Session {
         if matches!(self.pilots.get(id), Some(Pilot::Manoeuvre(m)) if m == mid) {
             self.pilots.remove(id);
         }
-    }
-
-    pub(super) fn autopilot_statuses(&self) -> Vec<(String, AutopilotStatus)> {
-        self.pilots
-            .iter()
-            .filter_map(|(id, p)| match p {
-                Pilot::Autopilot(ap) => Some((id.clone(), ap.status())),
-                Pilot::Manoeuvre(_) => None,
-            })
-            .collect()
     }
 
     /// A bridge's helm order at `tick`: a rudder order disengages the autopilot, and any
