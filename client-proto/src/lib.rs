@@ -7,7 +7,9 @@
 
 use serde::{Deserialize, Serialize};
 
+mod cluster;
 mod training;
+pub use cluster::{ClockAnchor, ClockChange, ProcessStatus};
 pub use training::{
     Approach, AutopilotStatus, FirstSide, HelmCommand, ManoeuvreSpec, ManoeuvreState,
     ManoeuvreStatus, PlaceShip, SimStatus, SimUpdate,

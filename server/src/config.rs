@@ -97,6 +97,10 @@ pub struct InitialShip {
     /// The bridge (an `access.tokens` name) whose helm this ship is.
     #[serde(default)]
     pub owner: Option<String>,
+    /// The process (its `session.process_id`) that simulates this ship, in a session
+    /// spread over several; absent: `session.shard` decides, or this process.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub process: Option<String>,
 }
 
 impl InitialShip {
@@ -229,10 +233,18 @@ impl ServerConfig {
     }
 
     /// The create requests of the initial fleet.
+    /// The configured ships this process owns (by `process`, then by `session.shard`), as
+    /// create requests.
     pub fn initial_ships(&self, registry: &ShipRegistry) -> anyhow::Result<Vec<CreateShip>> {
+        let session = &self.session;
         self.ships
             .iter()
             .enumerate()
+            .filter(|(i, ship)| match (&ship.process, session.shard) {
+                (Some(process), _) => *process == session.process_id,
+                (None, Some(shard)) => shard.owns(*i),
+                (None, None) => true,
+            })
             .map(|(i, ship)| {
                 ship.to_request(registry)
                     .map_err(|m| anyhow::anyhow!("ships[{i}].{m}"))

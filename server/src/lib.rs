@@ -10,6 +10,7 @@
 //! - [`http`], [`zenoh_io`]: the transports; [`recorder`]: the MCAP recorder;
 //!   [`foxglove_live`]: the live Foxglove WebSocket view; [`replay`]: reading recordings
 //!   back (replay, exact re-simulation, inspection, recovery of damaged files).
+//! - [`remote`]: ships other processes of the session own, as the HTTP API asks for them.
 //! - [`limits`]: the overload limits every transport shares (order rate per client, ...).
 //! - [`config`], [`server`]: the server's configuration and its assembly.
 //! - [`cli`]: the command line.
@@ -25,10 +26,12 @@ pub mod manoeuvre;
 /// any transport.
 pub use wheelhouse_physics as physics;
 pub mod recorder;
+pub mod remote;
 pub mod replay;
 pub mod report;
 pub mod scenario;
 pub mod server;
+pub mod shard;
 pub mod ships;
 pub mod sim;
 pub mod zenoh_io;

@@ -32,6 +32,8 @@ enum Command {
     Inspect(cli::inspect::InspectArgs),
     /// Write a well-formed copy of a damaged recording.
     Recover(cli::recover::RecoverArgs),
+    /// Run a Zenoh router between the processes of a session on several hosts.
+    Router(cli::router::RouterArgs),
     /// Measure performance: physics, server under load, helm latency, start-up, growth.
     #[command(subcommand)]
     Bench(cli::bench::BenchCommand),
@@ -49,6 +51,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Inspect(args)) => cli::inspect::run(args),
         Some(Command::Recover(args)) => cli::recover::run(args),
         Some(Command::Bench(cmd)) => cli::bench::run(cmd),
+        Some(Command::Router(args)) => cli::router::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

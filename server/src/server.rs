@@ -9,11 +9,12 @@
 
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicUsize;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use anyhow::Context as _;
-use tokio::sync::{oneshot, watch};
+use tokio::sync::{mpsc, oneshot, watch};
 use tokio::task::JoinHandle;
 
 use crate::config::{ServerConfig, DEFAULT_CONFIG};
@@ -21,6 +22,7 @@ use crate::foxglove_live::{self, LiveHandle};
 use crate::http::{self, ApiState, StatusFn};
 use crate::recorder::{self, RecorderHandle, Scenario, SessionInfo};
 use crate::sim::messages::{FrameSink, Requests, TickFrame};
+use crate::sim::session::ClusterLink;
 use crate::sim::{SimHandle, SimStats, Simulation};
 use crate::zenoh_io::{self, ZenohHandle};
 
@@ -62,7 +64,52 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
     if access_open {
         tracing::warn!("no access tokens configured: every client may do everything");
     }
-    let sim = Simulation::new(&config.session, registry.clone(), &initial)?;
+    // Zenoh first: a process joining a running session asks for its clock before its
+    // own tick loop exists, so that its first tick is on the session's grid.
+    let zenoh_session = if config.zenoh.enabled {
+        Some(zenoh_io::open(&config.zenoh).await.context("zenoh")?)
+    } else {
+        None
+    };
+    let peers = Arc::new(AtomicUsize::new(0));
+    let (outbox, clock_changes) = mpsc::channel(64);
+    let (link, join) = match &zenoh_session {
+        Some(session) => {
+            let keys = zenoh_io::Keys::new(&config.zenoh.prefix).context("zenoh.prefix")?;
+            let patient = !config.zenoh.connect.is_empty();
+            let join =
+                zenoh_io::session_clock::query(session, &keys, &config.session.process_id, patient)
+                    .await;
+            let join = match join {
+                Ok(join) => join,
+                Err(e) => {
+                    let _ = session.close().await;
+                    return Err(e.context("zenoh"));
+                }
+            };
+            let link = ClusterLink {
+                peers: peers.clone(),
+                outbox,
+            };
+            (Some(link), join)
+        }
+        None => (None, None),
+    };
+    let sim = match Simulation::in_session(
+        &config.session,
+        registry.clone(),
+        &initial,
+        link,
+        join.as_ref(),
+    ) {
+        Ok(sim) => sim,
+        Err(e) => {
+            if let Some(session) = zenoh_session {
+                let _ = session.close().await;
+            }
+            return Err(e);
+        }
+    };
     // One limiter for every transport, so a client's orders count once whichever way
     // they come.
     let limiter = Arc::new(config.limits.rate_limiter());
@@ -78,15 +125,20 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
     }
 
     let mut sinks: Vec<Box<dyn FrameSink>> = Vec::new();
-    let zenoh = if config.zenoh.enabled {
+    let zenoh = if let Some(session) = zenoh_session {
         let inputs = zenoh_io::ZenohInputs {
             requests: sim.requests(),
             latest: sim.latest(),
             access: access.clone(),
             limiter: limiter.clone(),
             process_id: config.session.process_id.clone(),
+            cluster: Some(zenoh_io::ClusterInputs {
+                clock: sim.clock_anchor(),
+                changes: clock_changes,
+                peers,
+            }),
         };
-        let (sink, handle) = zenoh_io::start(&config.zenoh, inputs)
+        let (sink, handle) = zenoh_io::start_on(session, &config.zenoh, inputs)
             .await
             .context("zenoh")?;
         sinks.push(sink);
@@ -172,6 +224,10 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
     );
     api.access = access;
     api.limiter = limiter;
+    if let Some(zenoh) = &zenoh {
+        zenoh.report_status(sim.stats(), latest.clone());
+        api.remote = Some(zenoh.remote());
+    }
     api.status
         .push(("recording", recorder_status(recorder.clone())));
     let zenoh_info = serde_json::json!({

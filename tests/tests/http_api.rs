@@ -338,6 +338,7 @@ async fn bad_requests_get_their_status_and_change_nothing() {
         rps: None,
         approach: false,
         owner: None,
+        process: None,
     }];
     let api = Api::start(config).await;
     let before: Vec<ShipState> = api.ships().await.into_iter().map(still).collect();

@@ -305,7 +305,18 @@ async fn tokens_401_and_403_and_a_helm_order_cancels_a_manoeuvre() {
             t("eyes", Role::Observer, "observer-token", &[]),
         ],
     };
+    let dir = std::env::temp_dir().join(format!(
+        "wheelhouse-training-authors-{}-{}",
+        std::process::id(),
+        std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .unwrap()
+            .as_nanos()
+    ));
+    c.recording.enabled = true;
+    c.recording.dir = dir.clone();
     let mut api = Api::start(c).await;
+    let recording = api.server.recording_path().unwrap().to_owned();
     let (s, e) = api.get("/api/v1/ships").await;
     assert_eq!(
         (s.as_u16(), e["error"]["code"].as_str()),
@@ -387,5 +398,50 @@ async fn tokens_401_and_403_and_a_helm_order_cancels_a_manoeuvre() {
         assert!(Instant::now() < deadline, "{v}");
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
+    // Every instructor action is recorded with its author: the token's name.
+    api.token = Some("instructor-token".into());
+    let (s, e) = api
+        .put("/api/v1/environment", json!({"wind_speed_mps": 5.0}))
+        .await;
+    assert_eq!(s, 200, "{e}");
+    assert_eq!(api.put("/api/v1/sim", json!({"paused": true})).await.0, 200);
+    assert_eq!(
+        api.put("/api/v1/sim", json!({"paused": false})).await.0,
+        200
+    );
+    let (s, e) = api
+        .call(reqwest::Method::DELETE, "/api/v1/ships/b", None)
+        .await;
+    assert_eq!(s, 204, "{e}");
     api.server.shutdown().await.unwrap();
+    let rec = wheelhouse::replay::read::Recorded::open(&recording).unwrap();
+    let authors: Vec<(&str, &str)> = rec
+        .session_events
+        .iter()
+        .map(|e| (e.kind.as_str(), e.author.as_str()))
+        .collect();
+    for kind in [
+        "create_ship",
+        "environment",
+        "pause",
+        "resume",
+        "remove_ship",
+    ] {
+        assert!(
+            authors.iter().any(|&(k, _)| k == kind),
+            "no {kind} event in {authors:?}"
+        );
+    }
+    for (kind, author) in &authors {
+        let expected = if kind.starts_with("manoeuvre") {
+            "bridge-1"
+        } else {
+            "boss"
+        };
+        assert_eq!(
+            *author, expected,
+            "{kind} recorded as {author:?}: {authors:?}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(dir);
 }

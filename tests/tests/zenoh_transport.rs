@@ -271,6 +271,7 @@ impl Harness {
             access: Arc::new(Access::default()),
             limiter: Arc::new(RateLimiter::unlimited()),
             process_id: "p1".into(),
+            cluster: None,
         };
         let (sink, handle) = zenoh_io::start(&settings, inputs).await.unwrap();
         assert_eq!(handle.listen_endpoints(), std::slice::from_ref(&endpoint));

@@ -6,5 +6,6 @@ pub mod manoeuvre;
 pub mod recover;
 pub mod replay;
 pub mod report;
+pub mod router;
 pub mod serve;
 pub mod ships;

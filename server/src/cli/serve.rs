@@ -38,6 +38,17 @@ pub struct ServeArgs {
     /// configured list.
     #[arg(long = "zenoh-listen", value_name = "ENDPOINT")]
     pub zenoh_listen: Vec<String>,
+    /// Zenoh endpoint to connect to (another process of the session, or a router), e.g.
+    /// tcp/127.0.0.1:7448; repeat for several. Replaces the configured list.
+    #[arg(long = "zenoh-connect", value_name = "ENDPOINT")]
+    pub zenoh_connect: Vec<String>,
+    /// This process's id in a session spread over several (session.process_id).
+    #[arg(long, value_name = "ID")]
+    pub process_id: Option<String>,
+    /// Own shard K of N of the configured ships (ship i goes to shard i mod N + 1;
+    /// ships with a `process` go to that process).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<crate::shard::Shard>,
     /// Directory for the MCAP recording.
     #[arg(long, value_name = "DIR")]
     pub record_dir: Option<PathBuf>,
@@ -69,6 +80,18 @@ impl ServeArgs {
         }
         if !self.zenoh_listen.is_empty() {
             config.zenoh.listen = self.zenoh_listen.clone();
+        }
+        if !self.zenoh_connect.is_empty() {
+            config.zenoh.connect = self.zenoh_connect.clone();
+        }
+        if let Some(id) = &self.process_id {
+            if !client_proto::is_valid_ship_id(id) {
+                anyhow::bail!("--process-id: {id:?} must match [A-Za-z0-9_-]{{1,64}}");
+            }
+            config.session.process_id = id.clone();
+        }
+        if let Some(shard) = self.shard {
+            config.session.shard = Some(shard);
         }
         if let Some(dir) = &self.record_dir {
             config.recording.dir = dir.clone();
@@ -117,6 +140,8 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
 }
 
 async fn serve(config: ServerConfig) -> anyhow::Result<()> {
+    // Before anything is announced: a SIGTERM right after the banner must stop cleanly.
+    let signals = Signals::watch()?;
     let server = crate::server::start(config).await?;
     say!("wheelhouse {} serving", env!("CARGO_PKG_VERSION"));
     say!("  http:      http://{}/api/v1", server.http_addr);
@@ -137,21 +162,35 @@ async fn serve(config: ServerConfig) -> anyhow::Result<()> {
         say!("  token:     {name} = {token}   (generated; shown only now)");
     }
     say!("Ctrl-C stops the server.");
-    wait_for_signal().await?;
+    signals.wait().await;
     say!("stopping: last tick, closing transports and the recording");
     server.shutdown().await?;
     say!("stopped");
     Ok(())
 }
 
-async fn wait_for_signal() -> anyhow::Result<()> {
-    use tokio::signal::unix::{signal, SignalKind};
-    let mut term = signal(SignalKind::terminate()).context("cannot watch SIGTERM")?;
-    tokio::select! {
-        r = tokio::signal::ctrl_c() => r.context("cannot watch SIGINT")?,
-        _ = term.recv() => {}
+/// SIGINT and SIGTERM, watched from the moment this is made (so none is missed between
+/// start-up and the wait).
+pub struct Signals {
+    interrupt: tokio::signal::unix::Signal,
+    terminate: tokio::signal::unix::Signal,
+}
+
+impl Signals {
+    pub fn watch() -> anyhow::Result<Self> {
+        use tokio::signal::unix::{signal, SignalKind};
+        Ok(Signals {
+            interrupt: signal(SignalKind::interrupt()).context("cannot watch SIGINT")?,
+            terminate: signal(SignalKind::terminate()).context("cannot watch SIGTERM")?,
+        })
     }
-    Ok(())
+
+    pub async fn wait(mut self) {
+        tokio::select! {
+            _ = self.interrupt.recv() => {}
+            _ = self.terminate.recv() => {}
+        }
+    }
 }
 
 #[cfg(test)]

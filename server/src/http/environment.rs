@@ -45,11 +45,13 @@ pub async fn put(
     headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<Json<EnvironmentReply>, ApiError> {
-    principal(&api, &headers)?.may_instruct()?;
+    let who = principal(&api, &headers)?;
+    who.may_instruct()?;
     let spec: EnvironmentSpec = decode_json(&body_bytes(body, api.body_limit)?)?;
     let tick = ask(&api, |reply| Request::SetEnvironment {
         spec: spec.clone(),
         source: OrderSource::Http,
+        author: who.name,
         reply: Some(reply),
     })
     .await?;

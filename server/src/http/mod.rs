@@ -59,6 +59,8 @@ pub struct ApiState {
     pub access: Arc<Access>,
     /// Helm orders per client (unlimited unless set from `[limits]`).
     pub limiter: Arc<RateLimiter>,
+    /// The ships other processes of the session own (`None`: this process is alone).
+    pub remote: Option<Arc<dyn crate::remote::RemoteShips>>,
 }
 
 impl ApiState {
@@ -83,6 +85,7 @@ impl ApiState {
             status: Vec::new(),
             access: Arc::new(Access::default()),
             limiter: Arc::new(RateLimiter::unlimited()),
+            remote: None,
         }
     }
 }

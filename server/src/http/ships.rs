@@ -24,6 +24,7 @@ use super::auth::principal;
 use super::client::{take_order, Peer};
 use super::error::body_bytes;
 use super::ApiState;
+use crate::remote::RemoteShips;
 use crate::sim::decode::decode_json;
 use crate::sim::helm_command::{ack_json, helm_request};
 use crate::sim::messages::{submit, ApiError, Request, TickFrame};
@@ -42,13 +43,21 @@ fn view(state: &ShipState) -> ShipView {
     }
 }
 
+/// Every ship of the session: this process's from its latest frame, and those other
+/// processes own from their answers (ordered by id either way).
 pub async fn list(
     State(api): State<ApiState>,
     headers: HeaderMap,
 ) -> Result<Json<Vec<ShipView>>, ApiError> {
     principal(&api, &headers)?;
     let frame = api.latest.borrow().clone();
-    Ok(Json(frame.states.iter().map(view).collect()))
+    let mut ships: Vec<ShipView> = frame.states.iter().map(view).collect();
+    if let Some(remote) = &api.remote {
+        let others = remote.states(credential(&headers)).await;
+        ships.extend(others.into_iter().map(|state| ShipView { state }));
+        ships.sort_by(|a, b| a.state.id.cmp(&b.state.id));
+    }
+    Ok(Json(ships))
 }
 
 pub async fn get_one(
@@ -58,9 +67,53 @@ pub async fn get_one(
 ) -> Result<Json<ShipView>, ApiError> {
     principal(&api, &headers)?;
     let frame = api.latest.borrow().clone();
-    find(&frame, &id)
-        .map(|s| Json(view(s)))
-        .ok_or_else(|| ApiError::new(404, "unknown_ship", format!("no ship with id {id:?}"), None))
+    if let Some(state) = find(&frame, &id) {
+        return Ok(Json(view(state)));
+    }
+    if let Some(remote) = remote_owner(&api, &id) {
+        if let Some(state) = remote.state(&id, credential(&headers)).await {
+            return Ok(Json(ShipView { state }));
+        }
+    }
+    Err(ApiError::new(
+        404,
+        "unknown_ship",
+        format!("no ship with id {id:?}"),
+        None,
+    ))
+}
+
+/// The `Authorization` header as received, which the owner of a ship checks again when
+/// a request is forwarded to it.
+fn credential(headers: &HeaderMap) -> Option<String> {
+    headers
+        .get(header::AUTHORIZATION)
+        .and_then(|v| v.to_str().ok())
+        .map(str::to_owned)
+}
+
+/// The other processes, when one of them owns ship `id`.
+fn remote_owner<'a>(api: &'a ApiState, id: &str) -> Option<&'a Arc<dyn RemoteShips>> {
+    api.remote
+        .as_ref()
+        .filter(|remote| remote.owner_elsewhere(id).is_some())
+}
+
+/// Instructor actions on a ship are taken by its owner's API only.
+fn refuse_if_owned_elsewhere(api: &ApiState, id: &str) -> Result<(), ApiError> {
+    let owner = api.remote.as_ref().and_then(|r| r.owner_elsewhere(id));
+    match owner {
+        Some(owner) => Err(ApiError::new(
+            409,
+            "owned_elsewhere",
+            format!(
+                "ship {id:?} is simulated by process {owner:?}: send this request to that \
+                 process's API (helm orders are forwarded from any process)"
+            ),
+            None,
+        )),
+        None => Ok(()),
+    }
 }
 
 /// `PUT /api/v1/ships/{id}`: the instructor places, turns or re-speeds a ship; the
@@ -73,6 +126,7 @@ pub async fn place(
 ) -> Result<Json<serde_json::Value>, ApiError> {
     let who = principal(&api, &headers)?;
     who.may_instruct()?;
+    refuse_if_owned_elsewhere(&api, &id)?;
     let place: PlaceShip = decode_json(&body_bytes(body, api.body_limit)?)?;
     let target = id.clone();
     let tick = ask(&api, |reply| Request::PlaceShip {
@@ -97,9 +151,11 @@ pub async fn create(
     headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Result<impl IntoResponse, ApiError> {
-    principal(&api, &headers)?.may_instruct()?;
+    let who = principal(&api, &headers)?;
+    who.may_instruct()?;
     let req: CreateShip = decode_json(&body_bytes(body, api.body_limit)?)?;
-    let state = ask(&api, |reply| Request::CreateShip { req, reply }).await?;
+    let author = who.name;
+    let state = ask(&api, |reply| Request::CreateShip { req, author, reply }).await?;
     let shown = wait_for_frame(&api, |f| f.tick >= state.tick).await;
     let state = shown
         .as_deref()
@@ -118,9 +174,17 @@ pub async fn remove(
     Path(id): Path<String>,
     headers: HeaderMap,
 ) -> Result<StatusCode, ApiError> {
-    principal(&api, &headers)?.may_instruct()?;
+    let who = principal(&api, &headers)?;
+    who.may_instruct()?;
+    refuse_if_owned_elsewhere(&api, &id)?;
     let target = id.clone();
-    ask(&api, |reply| Request::RemoveShip { id: target, reply }).await?;
+    let author = who.name;
+    ask(&api, |reply| Request::RemoveShip {
+        id: target,
+        author,
+        reply,
+    })
+    .await?;
     // Absent from the latest frame means removed: the id cannot be reused before the
     // frame that publishes its removal.
     wait_for_frame(&api, |f| find(f, &id).is_none()).await;
@@ -138,7 +202,15 @@ pub async fn helm(
     who.may_steer(&id)?;
     // Before decoding: a flood of garbage costs its sender its tokens too.
     take_order(&api, &who, peer)?;
-    let command: HelmCommand = decode_json(&body_bytes(body, api.body_limit)?)?;
+    let body = body_bytes(body, api.body_limit)?;
+    let command: HelmCommand = decode_json(&body)?;
+    if let Some(remote) = remote_owner(&api, &id) {
+        // The owner decodes and checks it again: the reply is its own.
+        let ack = remote
+            .helm(&id, body.to_vec(), credential(&headers))
+            .await?;
+        return Ok((StatusCode::ACCEPTED, Json(ack)));
+    }
     let ack = submit_helm(&api, id, command, OrderSource::Http).await?;
     Ok((StatusCode::ACCEPTED, Json(ack)))
 }

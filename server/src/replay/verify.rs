@@ -19,7 +19,7 @@ use serde::Serialize;
 use super::read::Recorded;
 use crate::physics::ShipModel;
 use crate::ships::ShipRegistry;
-use crate::sim::replay::{CreatedShip, CREATE_SHIP};
+use crate::sim::replay::{CreatedShip, CREATE_SHIP, REMOVE_SHIP};
 use crate::sim::session::Session;
 use crate::sim::SessionSettings;
 
@@ -129,6 +129,8 @@ pub fn verify(rec: &Recorded) -> anyhow::Result<VerifyReport> {
             }
             // Recorded on /session/environment, with the exact spec.
             "environment" => {}
+            // The removal itself is replayed from the ship's `removed` event below.
+            REMOVE_SHIP => {}
             // No tick runs while the session is paused: the ticks either side are
             // contiguous and nothing in the physics changes.
             "pause" | "resume" => {}

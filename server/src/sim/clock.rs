@@ -10,7 +10,7 @@
 
 use std::time::Duration;
 
-use client_proto::{SimStatus, SimUpdate};
+use client_proto::{ClockAnchor, SimStatus, SimUpdate};
 
 use super::messages::ApiError;
 use super::schedule::TickSchedule;
@@ -140,6 +140,54 @@ impl SimClock {
         *self = next;
         self.steps_done = steps_done;
     }
+
+    /// This clock as another process of the session needs it to join: the grid's
+    /// `tick`, due at `due_unix_ns`.
+    pub fn anchor(&self, process: &str, tick: u64, due_unix_ns: u64) -> ClockAnchor {
+        ClockAnchor {
+            process: process.to_owned(),
+            tick,
+            steps_done: self.steps_done,
+            due_unix_ns,
+            paused: self.paused,
+            tick_hz: self.tick_hz,
+            time_scale: self.time_scale,
+            steps_per_tick: self.steps_per_tick,
+            dt_s: self.dt_s,
+        }
+    }
+
+    /// The session's clock as `anchor` gives it, `ticks_since` ticks later (ticks the
+    /// session ran between the anchor and now). Processes of one session must share the
+    /// integrator step, or one tick index would not be one sim time.
+    pub fn joined(&self, anchor: &ClockAnchor, ticks_since: u64) -> Result<SimClock, ApiError> {
+        if anchor.dt_s != self.dt_s {
+            return Err(out_of_range(
+                "dt_s",
+                format!(
+                    "process {:?} runs the session at dt_s = {}, this one at {}: every \
+                     process of a session needs the same integrator step",
+                    anchor.process, anchor.dt_s, self.dt_s
+                ),
+            ));
+        }
+        let mut joined = self.updated(&SimUpdate {
+            paused: Some(anchor.paused),
+            time_scale: Some(anchor.time_scale),
+            tick_hz: Some(anchor.tick_hz),
+        })?;
+        if joined.steps_per_tick != anchor.steps_per_tick {
+            return Err(out_of_range(
+                "time_scale",
+                format!(
+                    "process {:?} runs {} steps per tick, this one would run {}",
+                    anchor.process, anchor.steps_per_tick, joined.steps_per_tick
+                ),
+            ));
+        }
+        joined.steps_done = anchor.steps_done + ticks_since * anchor.steps_per_tick as u64;
+        Ok(joined)
+    }
 }
 
 #[cfg(test)]
@@ -198,6 +246,25 @@ mod tests {
         };
         assert_eq!(bad(hz), "tick_hz");
         assert_eq!(c, clock());
+    }
+
+    #[test]
+    fn a_joining_clock_takes_the_sessions_grid() {
+        let session = scale(&clock(), 2.0);
+        let mut running = session.clone();
+        running.tick_done();
+        let anchor = running.anchor("p1", 7, 1_000);
+        assert_eq!(
+            (anchor.tick, anchor.steps_done, anchor.steps_per_tick),
+            (7, 4, 4)
+        );
+        let joined = clock().joined(&anchor, 3).unwrap();
+        assert_eq!(joined.steps_per_tick(), 4);
+        assert_eq!(joined.steps_done(), 4 + 3 * 4);
+        assert_eq!(joined.period(), session.period());
+        let other_dt = SimClock::new(&TickSchedule::new(10.0, 0.01).unwrap(), 10.0);
+        let e = other_dt.joined(&anchor, 0).unwrap_err();
+        assert_eq!(e.body.error.field.as_deref(), Some("dt_s"));
     }
 
     #[test]

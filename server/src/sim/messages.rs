@@ -35,12 +35,15 @@ pub type Reply<T> = oneshot::Sender<Result<T, ApiError>>;
 /// What a transport asks of the tick loop.
 #[derive(Debug)]
 pub enum Request {
+    /// `author`: the principal's name, recorded in the session event.
     CreateShip {
         req: CreateShip,
+        author: String,
         reply: Reply<ShipState>,
     },
     RemoveShip {
         id: String,
+        author: String,
         reply: Reply<()>,
     },
     /// A helm order. `reply` is `None` for fire-and-forget puts (Zenoh `put`): a rejection
@@ -56,6 +59,7 @@ pub enum Request {
     SetEnvironment {
         spec: EnvironmentSpec,
         source: OrderSource,
+        author: String,
         reply: Option<Reply<u64>>,
     },
     /// The session clock: `update` `None` reads it; otherwise pause, resume, time scale or
@@ -65,6 +69,8 @@ pub enum Request {
         author: String,
         reply: Reply<SimStatus>,
     },
+    /// A clock change another process of the session announced, for tick `at_tick`.
+    ClockChange { change: client_proto::ClockChange },
     /// The instructor places, turns or re-speeds a ship at the next tick; the reply is
     /// that tick.
     PlaceShip {

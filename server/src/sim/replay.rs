@@ -20,6 +20,9 @@ use crate::physics::{self, ShipModel};
 
 /// The `kind` of the session event recorded when a ship enters the session.
 pub const CREATE_SHIP: &str = "create_ship";
+/// The session event of a ship's removal (`detail`: `{"id"}`); informational, since
+/// the removal itself is the ship's `removed` event.
+pub const REMOVE_SHIP: &str = "remove_ship";
 
 /// The physics state of a ship, field for field (the physics crate's type has no serde).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -78,6 +81,7 @@ pub struct CreatedShip {
 pub(crate) fn created_event(
     tick: u64,
     sim_time_s: f64,
+    author: &str,
     id: &str,
     model: &str,
     state: &physics::ShipState,
@@ -94,7 +98,7 @@ pub(crate) fn created_event(
         tick,
         sim_time_s,
         wall_time_unix_ms: unix_ms_now(),
-        author: "local".into(),
+        author: author.to_owned(),
         kind: CREATE_SHIP.into(),
         detail: serde_json::to_value(created).unwrap_or_default(),
     }

@@ -15,7 +15,10 @@ use client_proto::{
     ShipStatus,
 };
 
+mod cluster;
 mod training;
+
+pub use cluster::{ClusterLink, DueClock, LEAD};
 
 use super::autopilot::Autopilot;
 use super::clock::SimClock;
@@ -54,6 +57,10 @@ struct ShipEntry {
     orders: Orders,
 }
 
+/// The author of what the session does by itself (configuration, scenario, replay), and
+/// of everything when no tokens are configured: the open principal's name.
+pub const LOCAL_AUTHOR: &str = "local";
+
 /// An accepted change, waiting for the next tick boundary.
 #[derive(Debug)]
 enum Action {
@@ -62,15 +69,20 @@ enum Action {
         model: Arc<ShipModel>,
         state: physics::ShipState,
         orders: Orders,
+        author: String,
     },
     Remove {
         id: String,
+        author: String,
     },
     Helm {
         id: String,
         order: HelmOrder,
     },
-    SetEnvironment(EnvironmentSpec),
+    SetEnvironment {
+        spec: EnvironmentSpec,
+        author: String,
+    },
     /// The instructor places, turns or re-speeds a ship (`training`).
     Place {
         id: String,
@@ -123,6 +135,13 @@ pub struct Session {
     pending: Vec<Action>,
     /// The last tick produced, `None` before the first frame.
     produced: Option<u64>,
+    /// The first frame's tick: 0, or the running session's tick this process joined at.
+    first_tick: u64,
+    /// The other processes of the session, if any (`cluster`).
+    cluster: Option<ClusterLink>,
+    /// Clock changes waiting for their tick, in tick order.
+    scheduled_clock: Vec<client_proto::ClockChange>,
+    late_clock_changes: u64,
     helm: Vec<HelmRecord>,
     events: Vec<ShipEvent>,
     removed: Vec<String>,
@@ -163,6 +182,10 @@ impl Session {
             leaving: BTreeSet::new(),
             pending: Vec::new(),
             produced: None,
+            first_tick: 0,
+            cluster: None,
+            scheduled_clock: Vec::new(),
+            late_clock_changes: 0,
             helm: Vec::new(),
             events: Vec::new(),
             removed: Vec::new(),
@@ -186,12 +209,12 @@ impl Session {
 
     /// The tick whose frame will show what is accepted now.
     pub fn next_tick(&self) -> u64 {
-        self.produced.map_or(0, |t| t + 1)
+        self.produced.map_or(self.first_tick, |t| t + 1)
     }
 
     /// The last tick completed, during which requests arriving now are received.
     fn current_tick(&self) -> u64 {
-        self.produced.unwrap_or(0)
+        self.produced.unwrap_or(self.first_tick)
     }
 
     /// Ships of the session once the accepted requests are applied.
@@ -202,11 +225,11 @@ impl Session {
     /// Answers a request from a transport.
     pub fn handle(&mut self, req: Request) {
         match req {
-            Request::CreateShip { req, reply } => {
-                let _ = reply.send(self.create(req));
+            Request::CreateShip { req, author, reply } => {
+                let _ = reply.send(self.create_by(req, &author));
             }
-            Request::RemoveShip { id, reply } => {
-                let _ = reply.send(self.remove(&id));
+            Request::RemoveShip { id, author, reply } => {
+                let _ = reply.send(self.remove_by(&id, &author));
             }
             Request::Helm {
                 id,
@@ -223,9 +246,10 @@ impl Session {
             Request::SetEnvironment {
                 spec,
                 source,
+                author,
                 reply,
             } => {
-                let result = self.set_environment(spec);
+                let result = self.set_environment_by(spec, &author);
                 if let Err(e) = &result {
                     tracing::warn!(?source, error = %e.body.error.message, "environment rejected");
                 }
@@ -237,17 +261,36 @@ impl Session {
         }
     }
 
-    /// Accepts new surroundings for the next tick; the same checks as a config file's.
+    /// Accepts new surroundings for the next tick, given by the session itself.
     pub fn set_environment(&mut self, spec: EnvironmentSpec) -> Result<u64, ApiError> {
+        self.set_environment_by(spec, LOCAL_AUTHOR)
+    }
+
+    /// Accepts new surroundings for the next tick; the same checks as a config file's.
+    /// `author` (the principal's name) goes into the session event.
+    pub fn set_environment_by(
+        &mut self,
+        spec: EnvironmentSpec,
+        author: &str,
+    ) -> Result<u64, ApiError> {
         if let Err((field, reason)) = spec.validate() {
             return Err(ApiError::new(422, "out_of_range", reason, Some(&field)));
         }
-        self.pending.push(Action::SetEnvironment(spec));
+        self.pending.push(Action::SetEnvironment {
+            spec,
+            author: author.to_owned(),
+        });
         Ok(self.next_tick())
     }
 
-    /// Accepts a new ship for the next tick and returns the state it will show there.
+    /// Accepts a new ship given by the session itself (configuration, scenario, tests).
     pub fn create(&mut self, req: CreateShip) -> Result<ShipState, ApiError> {
+        self.create_by(req, LOCAL_AUTHOR)
+    }
+
+    /// Accepts a new ship for the next tick and returns the state it will show there;
+    /// `author` (the principal's name) goes into the `create_ship` session event.
+    pub fn create_by(&mut self, req: CreateShip, author: &str) -> Result<ShipState, ApiError> {
         let model = self.registry.get(&req.model).ok_or_else(|| {
             ApiError::new(
                 404,
@@ -342,6 +385,7 @@ impl Session {
             model,
             state,
             orders,
+            author: author.to_owned(),
         });
         Ok(first)
     }
@@ -370,19 +414,29 @@ impl Session {
             model,
             state,
             orders,
+            author: LOCAL_AUTHOR.to_owned(),
         });
         Ok(())
     }
 
-    /// Accepts the removal of a ship at the next tick.
+    /// Accepts the removal of a ship by the session itself.
     pub fn remove(&mut self, id: &str) -> Result<(), ApiError> {
+        self.remove_by(id, LOCAL_AUTHOR)
+    }
+
+    /// Accepts the removal of a ship at the next tick; `author` goes into the
+    /// `remove_ship` session event.
+    pub fn remove_by(&mut self, id: &str, author: &str) -> Result<(), ApiError> {
         if self.roster.remove(id).is_none() {
             return Err(unknown_ship(id));
         }
         if self.index.contains_key(id) {
             self.leaving.insert(id.to_owned());
         }
-        self.pending.push(Action::Remove { id: id.to_owned() });
+        self.pending.push(Action::Remove {
+            id: id.to_owned(),
+            author: author.to_owned(),
+        });
         Ok(())
     }
 
@@ -499,13 +553,13 @@ impl Session {
             Action::Place { .. } | Action::Engage { .. } | Action::StartManoeuvre { .. } => {
                 self.apply_training(action, tick)
             }
-            Action::SetEnvironment(spec) => {
-                tracing::info!(tick, ?spec, "environment changed");
+            Action::SetEnvironment { spec, author } => {
+                tracing::info!(tick, ?spec, %author, "environment changed");
                 self.session_events.push(SessionEvent {
                     tick,
                     sim_time_s: self.next_sim_time_s(),
                     wall_time_unix_ms: unix_ms_now(),
-                    author: "local".into(),
+                    author,
                     kind: "environment".into(),
                     detail: serde_json::to_value(&spec).unwrap_or_default(),
                 });
@@ -518,11 +572,13 @@ impl Session {
                 model,
                 state,
                 orders,
+                author,
             } => {
                 let sim_time_s = self.next_sim_time_s();
                 self.session_events.push(super::replay::created_event(
                     tick,
                     sim_time_s,
+                    &author,
                     &id,
                     model.id(),
                     &state,
@@ -542,10 +598,18 @@ impl Session {
                     orders,
                 });
             }
-            Action::Remove { id } => {
+            Action::Remove { id, author } => {
                 let Some(i) = self.index.remove(&id) else {
                     return;
                 };
+                self.session_events.push(SessionEvent {
+                    tick,
+                    sim_time_s: self.next_sim_time_s(),
+                    wall_time_unix_ms: unix_ms_now(),
+                    author,
+                    kind: super::replay::REMOVE_SHIP.into(),
+                    detail: serde_json::json!({ "id": id }),
+                });
                 let was_published = !self.ships[i].fresh;
                 self.fleet.swap_remove(i);
                 self.ships.swap_remove(i);

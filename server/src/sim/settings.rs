@@ -19,8 +19,13 @@ pub struct SessionSettings {
     pub origin_lat_deg: f64,
     /// Longitude of the session origin, degrees.
     pub origin_lon_deg: f64,
-    /// This process's id: the owner recorded for every ship it simulates.
+    /// This process's id: the owner recorded for every ship it simulates. Every process
+    /// of a session spread over several needs its own.
     pub process_id: String,
+    /// `"K/N"`: this process owns shard K of N of the configured ships (those without a
+    /// `process`); absent: all of them.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shard: Option<crate::shard::Shard>,
     /// Most ships the session holds; creating one more is refused.
     pub max_ships: usize,
     /// Threads that step the fleet; 0 means one per CPU.
@@ -41,6 +46,7 @@ impl Default for SessionSettings {
             origin_lat_deg: 35.40,
             origin_lon_deg: 139.80,
             process_id: "wheelhouse".into(),
+            shard: None,
             max_ships: 5000,
             physics_threads: 0,
             request_queue: 1024,

@@ -21,11 +21,13 @@ use tokio::sync::watch;
 
 use super::messages::{FrameSink, Request, Requests, TickFrame};
 use super::schedule::TickSchedule;
-use super::session::{unix_ms_now, Session};
+use super::session::{unix_ms_now, ClusterLink, DueClock, Session};
 use super::settings::SessionSettings;
 use crate::ships::ShipRegistry;
 
+mod grid;
 mod lateness;
+use grid::WallClock;
 pub use lateness::{LatenessHistogram, LatenessSnapshot};
 
 /// Log lines about late ticks or refused frames come at most this often, each saying how
@@ -41,6 +43,9 @@ const PAUSED_POLL: Duration = Duration::from_millis(50);
 pub struct Simulation {
     session: Session,
     started_unix_ns: u64,
+    /// When the first frame's tick was due, for a process that joined a running session.
+    first_due_unix_ns: Option<u64>,
+    anchor: watch::Sender<client_proto::ClockAnchor>,
     queue_capacity: usize,
     requests: Requests,
     inbox: Receiver<Request>,
@@ -55,7 +60,37 @@ impl Simulation {
         registry: Arc<ShipRegistry>,
         initial: &[CreateShip],
     ) -> anyhow::Result<Self> {
+        Self::in_session(settings, registry, initial, None, None)
+    }
+
+    /// A process of a session spread over several: `link` to the others, and the clock
+    /// of the session already running (`join`, as another process answered), whose grid
+    /// this one starts on.
+    pub fn in_session(
+        settings: &SessionSettings,
+        registry: Arc<ShipRegistry>,
+        initial: &[CreateShip],
+        link: Option<ClusterLink>,
+        join: Option<&client_proto::ClockAnchor>,
+    ) -> anyhow::Result<Self> {
         let mut session = Session::new(settings, registry).context("[session]")?;
+        let mut first_due_unix_ns = None;
+        if let Some(anchor) = join {
+            let start = grid::join(session.clock(), anchor, grid::unix_ns_now()).map_err(|e| {
+                anyhow::anyhow!("joining the session's clock: {}", e.body.error.message)
+            })?;
+            tracing::info!(
+                from = %anchor.process,
+                tick = start.tick,
+                sim_time_s = start.clock.sim_time_s(),
+                "joined the session's clock"
+            );
+            first_due_unix_ns = Some(start.due_unix_ns);
+            session.start_at(start.tick, start.clock);
+        }
+        if let Some(link) = link {
+            session.link(link);
+        }
         for (i, ship) in initial.iter().enumerate() {
             session.create(ship.clone()).map_err(|e| {
                 let at = match &e.body.error.field {
@@ -70,10 +105,18 @@ impl Simulation {
             .map_or(0, |d| d.as_nanos() as u64);
         let first = Arc::new(session.advance(started_unix_ns / 1_000_000, false));
         let (requests, inbox) = sync_channel(settings.request_queue);
-        let (latest, _) = watch::channel(first);
+        let (latest, _) = watch::channel(first.clone());
+        let due = first_due_unix_ns.unwrap_or(started_unix_ns);
+        let (anchor, _) = watch::channel(session.clock().anchor(
+            session.process_id(),
+            first.tick,
+            due,
+        ));
         Ok(Simulation {
             session,
             started_unix_ns,
+            first_due_unix_ns,
+            anchor,
             queue_capacity: settings.request_queue,
             requests,
             inbox,
@@ -89,6 +132,12 @@ impl Simulation {
     /// The latest frame, updated after every tick.
     pub fn latest(&self) -> watch::Receiver<Arc<TickFrame>> {
         self.latest.subscribe()
+    }
+
+    /// The clock as a process joining the session needs it, updated after every tick and
+    /// every clock change.
+    pub fn clock_anchor(&self) -> watch::Receiver<client_proto::ClockAnchor> {
+        self.anchor.subscribe()
     }
 
     pub fn schedule(&self) -> TickSchedule {
@@ -108,6 +157,8 @@ impl Simulation {
             paused: AtomicBool::new(false),
             tick: AtomicU64::new(0),
             late_ticks: AtomicU64::new(0),
+            behind_ticks: AtomicU64::new(0),
+            late_clock_changes: AtomicU64::new(0),
             requests: AtomicU64::new(0),
             lateness: LatenessHistogram::default(),
             busy_ns: AtomicU64::new(0),
@@ -126,6 +177,8 @@ impl Simulation {
         let Simulation {
             session,
             started_unix_ns: _,
+            first_due_unix_ns,
+            anchor,
             queue_capacity,
             requests: _,
             inbox,
@@ -133,6 +186,9 @@ impl Simulation {
         } = self;
         let tick_loop = TickLoop {
             session,
+            wall: WallClock::now(),
+            first_due_unix_ns,
+            anchor_out: anchor,
             queue_capacity,
             inbox,
             latest,
@@ -161,6 +217,9 @@ pub struct SimStats {
     paused: AtomicBool,
     tick: AtomicU64,
     late_ticks: AtomicU64,
+    /// Ticks this process is behind the session's grid, as of its latest tick.
+    behind_ticks: AtomicU64,
+    late_clock_changes: AtomicU64,
     requests: AtomicU64,
     /// How late every tick started (zero when on time), for benchmarks and monitoring.
     lateness: LatenessHistogram,
@@ -204,6 +263,16 @@ impl SimStats {
 
     pub fn late_ticks(&self) -> u64 {
         self.late_ticks.load(Ordering::Relaxed)
+    }
+
+    /// Ticks behind the clock's grid as of the latest tick (0 when on time).
+    pub fn behind_ticks(&self) -> u64 {
+        self.behind_ticks.load(Ordering::Relaxed)
+    }
+
+    /// Clock changes from other processes that arrived after their tick.
+    pub fn late_clock_changes(&self) -> u64 {
+        self.late_clock_changes.load(Ordering::Relaxed)
     }
 
     /// How late each tick started: a histogram over every tick run so far.
@@ -302,6 +371,9 @@ impl Throttle {
 
 struct TickLoop {
     session: Session,
+    wall: WallClock,
+    first_due_unix_ns: Option<u64>,
+    anchor_out: watch::Sender<client_proto::ClockAnchor>,
     queue_capacity: usize,
     inbox: Receiver<Request>,
     latest: watch::Sender<Arc<TickFrame>>,
@@ -326,12 +398,18 @@ impl TickLoop {
         let _running = RunningFlag(self.stats.clone());
         let first = self.latest.borrow().clone();
         self.offer(&first);
-        // Deadlines are offsets from an anchor (a tick and the instant it was produced),
-        // re-set whenever the instructor pauses, resumes or rescales the clock.
+        // Deadlines are offsets from an anchor (a tick and the instant it is due), re-set
+        // whenever the instructor pauses, resumes or rescales the clock.
         let mut period = self.session.clock().period();
-        let mut anchor = (Instant::now(), 0u64);
+        let start = self
+            .first_due_unix_ns
+            .map_or_else(Instant::now, |ns| self.wall.instant(ns));
+        let mut anchor = (start, first.tick);
         loop {
             let last = self.stop.load(Ordering::Acquire);
+            if let Some(due) = self.session.take_due_clock_change() {
+                period = self.retime_scheduled(&mut anchor, period, due);
+            }
             if self.session.clock().paused() && !last {
                 // Nothing is stepped while paused; requests are still answered.
                 self.serve_until(Instant::now() + PAUSED_POLL);
@@ -349,6 +427,9 @@ impl TickLoop {
                 if !self.stop.load(Ordering::Acquire) {
                     continue;
                 }
+            }
+            if self.session.clock_change_due() && !self.stop.load(Ordering::Acquire) {
+                continue;
             }
             let now = Instant::now();
             self.stats
@@ -371,6 +452,11 @@ impl TickLoop {
             let last = self.stop.load(Ordering::Acquire);
             let frame = Arc::new(self.session.advance(unix_ms_now(), last));
             self.stats.tick.store(frame.tick, Ordering::Relaxed);
+            self.stats.behind_ticks.store(
+                grid::behind(anchor, period, frame.tick, Instant::now()),
+                Ordering::Relaxed,
+            );
+            self.publish_anchor(anchor, period);
             self.latest.send_replace(frame.clone());
             self.offer(&frame);
             let busy = u64::try_from(now.elapsed().as_nanos()).unwrap_or(u64::MAX);
@@ -411,7 +497,46 @@ impl TickLoop {
         let clock = self.session.clock();
         self.stats.paused.store(clock.paused(), Ordering::Relaxed);
         *anchor = (Instant::now(), self.session.next_tick().saturating_sub(1));
-        clock.period()
+        let period = clock.period();
+        self.publish_anchor(*anchor, period);
+        period
+    }
+
+    /// Takes a change scheduled for every process of the session: the grid goes on from
+    /// the tick it took effect at (due when it was due on the old grid), or, for a
+    /// resume, from the instant the change gave, the same in every process.
+    fn retime_scheduled(
+        &mut self,
+        anchor: &mut (Instant, u64),
+        old_period: Duration,
+        due: DueClock,
+    ) -> Duration {
+        let tick = self.session.next_tick();
+        let start = match due.resume_at_unix_ns {
+            Some(ns) => self.wall.instant(ns),
+            None => grid::due(*anchor, old_period, tick),
+        };
+        *anchor = (start, tick);
+        let clock = self.session.clock();
+        self.stats.paused.store(clock.paused(), Ordering::Relaxed);
+        self.stats
+            .late_clock_changes
+            .store(self.session.late_clock_changes(), Ordering::Relaxed);
+        let period = clock.period();
+        self.publish_anchor(*anchor, period);
+        period
+    }
+
+    /// Tells whoever answers other processes' clock queries where the grid stands: the
+    /// latest tick produced and when it was due.
+    fn publish_anchor(&self, anchor: (Instant, u64), period: Duration) {
+        let latest = self.session.next_tick().saturating_sub(1);
+        let due = self.wall.unix_ns(anchor.0) as i128
+            + (latest as i128 - anchor.1 as i128) * period.as_nanos() as i128;
+        let due = u64::try_from(due.max(0)).unwrap_or(u64::MAX);
+        let clock = self.session.clock();
+        self.anchor_out
+            .send_replace(clock.anchor(self.session.process_id(), latest, due));
     }
 
     fn handle(&mut self, req: Request) {
@@ -556,6 +681,7 @@ mod tests {
             &requests,
             Request::RemoveShip {
                 id: "a".into(),
+                author: "test".into(),
                 reply: tx,
             },
         )
@@ -627,6 +753,7 @@ mod tests {
                 &requests,
                 Request::RemoveShip {
                     id: format!("s{i}"),
+                    author: "test".into(),
                     reply: tx,
                 },
             ) {

@@ -42,14 +42,15 @@ pub async fn declare(
                 return;
             }
             let result = principal(&access_for_puts, sample.attachment())
-                .and_then(|who| who.may_instruct())
-                .and_then(|()| decode_json::<EnvironmentSpec>(&sample.payload().to_bytes()))
-                .and_then(|spec| {
+                .and_then(|who| who.may_instruct().map(|()| who.name))
+                .and_then(|author| {
+                    let spec = decode_json::<EnvironmentSpec>(&sample.payload().to_bytes())?;
                     submit(
                         &puts,
                         Request::SetEnvironment {
                             spec,
                             source: OrderSource::Zenoh,
+                            author,
                             reply: None,
                         },
                     )
@@ -87,6 +88,7 @@ pub async fn declare(
             let request = Request::SetEnvironment {
                 spec: spec.clone(),
                 source: OrderSource::Zenoh,
+                author: who.name,
                 reply: Some(tx),
             };
             if let Err(e) = submit(&requests, request) {

@@ -1,37 +1,72 @@
 //! The server's handle on the Zenoh transport: what it serves, and a clean shutdown.
 
-use tokio::sync::oneshot;
+use std::sync::Arc;
+
+use tokio::sync::{oneshot, watch};
 use tokio::task::JoinHandle;
+use zenoh::liveliness::LivelinessToken;
 use zenoh::Session;
 
 use super::directory::Directory;
+use super::forward::Forwarder;
+use super::keys::Keys;
+use crate::remote::RemoteShips;
+use crate::sim::messages::TickFrame;
+use crate::sim::SimStats;
 
 pub struct ZenohHandle {
     session: Session,
     listen: Vec<String>,
-    prefix: String,
+    keys: Keys,
+    process: String,
     directory: Directory,
+    forwarder: Forwarder,
+    /// `{prefix}/processes/{process}`, held while the session runs.
+    process_token: Option<LivelinessToken>,
     shutdown: oneshot::Sender<()>,
     publishing: JoinHandle<()>,
 }
 
 impl ZenohHandle {
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn new(
         session: Session,
         listen: Vec<String>,
-        prefix: String,
+        keys: Keys,
+        process: String,
         directory: Directory,
+        forwarder: Forwarder,
+        process_token: Option<LivelinessToken>,
         shutdown: oneshot::Sender<()>,
         publishing: JoinHandle<()>,
     ) -> Self {
         ZenohHandle {
             session,
             listen,
-            prefix,
+            keys,
+            process,
             directory,
+            forwarder,
+            process_token,
             shutdown,
             publishing,
         }
+    }
+
+    /// The ships other processes own, for the HTTP API.
+    pub fn remote(&self) -> Arc<dyn RemoteShips> {
+        Arc::new(self.forwarder.clone())
+    }
+
+    /// Starts putting this process's status on `{prefix}/processes/{process}/status`.
+    pub fn report_status(&self, stats: Arc<SimStats>, latest: watch::Receiver<Arc<TickFrame>>) {
+        super::processes::report_status(
+            self.session.clone(),
+            self.keys.clone(),
+            self.process.clone(),
+            stats,
+            latest,
+        );
     }
 
     /// The endpoints the session listens on, as configured (e.g. `tcp/127.0.0.1:7447`).
@@ -40,7 +75,7 @@ impl ZenohHandle {
     }
 
     pub fn prefix(&self) -> &str {
-        &self.prefix
+        self.keys.prefix()
     }
 
     /// This session's Zenoh id.
@@ -64,6 +99,9 @@ impl ZenohHandle {
         // The task may have ended already (its sink dropped): nothing to signal then.
         let _ = self.shutdown.send(());
         self.publishing.await?;
+        if let Some(token) = self.process_token {
+            let _ = token.undeclare().await;
+        }
         self.session
             .close()
             .await

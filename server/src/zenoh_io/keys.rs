@@ -4,7 +4,10 @@
 //! - `{prefix}/ships/{id}/helm`: helm orders (put, or get for an acknowledgement);
 //! - `{prefix}/ships/{id}/events`: rejected orders and other ship events;
 //! - `{prefix}/ships/{id}`: the liveliness token of a ship that exists;
-//! - `{prefix}/owners/{id}/{process}`: the liveliness token of the process that owns it.
+//! - `{prefix}/owners/{id}/{process}`: the liveliness token of the process that owns it;
+//! - `{prefix}/processes/{process}`: the liveliness token of a process of the session, and
+//!   `{prefix}/processes/{process}/status` its `ProcessStatus`;
+//! - `{prefix}/session/clock`: the session's clock (`ClockAnchor` replies, `ClockChange` puts).
 //!
 //! Ship ids are `[A-Za-z0-9_-]{1,64}`, so each is exactly one key chunk and `ships/*/state`
 //! matches every ship.
@@ -85,6 +88,34 @@ impl Keys {
         client_proto::is_valid_ship_id(id).then_some(id)
     }
 
+    /// The session's clock: a queryable answering with each process's `ClockAnchor`,
+    /// and the `ClockChange`s processes put.
+    pub fn session_clock(&self) -> String {
+        format!("{}/session/clock", self.prefix)
+    }
+
+    /// The liveliness token of a process of the session (owner of ships or not).
+    pub fn process(&self, process: &str) -> String {
+        format!("{}/processes/{process}", self.prefix)
+    }
+
+    pub fn all_processes(&self) -> String {
+        format!("{}/processes/*", self.prefix)
+    }
+
+    /// A process's `ProcessStatus`, put about once a second.
+    pub fn process_status(&self, process: &str) -> String {
+        format!("{}/processes/{process}/status", self.prefix)
+    }
+
+    /// The process of a process token's key.
+    pub fn process_of<'k>(&self, key: &'k str) -> Option<&'k str> {
+        let process = key
+            .strip_prefix(self.prefix.as_str())?
+            .strip_prefix("/processes/")?;
+        client_proto::is_valid_ship_id(process).then_some(process)
+    }
+
     /// `(ship, process)` of an owner token's key.
     pub fn owner_of<'k>(&self, key: &'k str) -> Option<(&'k str, &'k str)> {
         let rest = key
@@ -129,6 +160,8 @@ mod tests {
         }
         assert_eq!(keys.owner_of(&keys.owner("a", "p1")), Some(("a", "p1")));
         assert_eq!(keys.owner_of("site/wh/owners/a"), None);
+        assert_eq!(keys.process_of(&keys.process("p-2")), Some("p-2"));
+        assert_eq!(keys.process_of(&keys.process_status("p-2")), None);
     }
 
     #[test]

@@ -16,12 +16,15 @@ mod config;
 mod credential;
 mod directory;
 mod environment;
+mod forward;
 mod handle;
 mod helm;
 mod keys;
 mod latest_state;
 mod presence;
+mod processes;
 mod publish;
+pub mod session_clock;
 mod sink;
 mod start;
 
@@ -34,7 +37,7 @@ pub use directory::Directory;
 pub use handle::ZenohHandle;
 pub use helm::ACK_TIMEOUT;
 pub use keys::Keys;
-pub use start::{start, ZenohInputs, FRAME_QUEUE};
+pub use start::{open, start, start_on, ClusterInputs, ZenohInputs, FRAME_QUEUE};
 
 /// The `[zenoh]` table of the server configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

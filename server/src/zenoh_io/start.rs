@@ -1,21 +1,25 @@
 //! Opening the Zenoh session, declaring the process's endpoints and starting the
 //! publishing task.
 
+use std::sync::atomic::AtomicUsize;
 use std::sync::Arc;
 
 use anyhow::Context;
+use client_proto::{ClockAnchor, ClockChange};
 use tokio::sync::{mpsc, oneshot, watch};
+use zenoh::Session;
 
 use super::config::zenoh_config;
 use super::directory::Directory;
 use super::environment;
+use super::forward::Forwarder;
 use super::handle::ZenohHandle;
 use super::helm::HelmInput;
 use super::keys::Keys;
 use super::latest_state::LatestState;
 use super::publish::{Publishing, DECLARE_BUDGET};
 use super::sink::ZenohSink;
-use super::ZenohSettings;
+use super::{processes, session_clock, ZenohSettings};
 use crate::access::Access;
 use crate::limits::RateLimiter;
 use crate::sim::messages::{FrameSink, Requests, TickFrame};
@@ -35,6 +39,25 @@ pub struct ZenohInputs {
     pub limiter: Arc<RateLimiter>,
     /// This process's id in the session, in its owner tokens.
     pub process_id: String,
+    /// The session's shared clock, when this process is one of several.
+    pub cluster: Option<ClusterInputs>,
+}
+
+/// What the shared clock needs: the loop's clock for others to join, the changes this
+/// process schedules, and the count of other processes for the session to read.
+pub struct ClusterInputs {
+    pub clock: watch::Receiver<ClockAnchor>,
+    pub changes: mpsc::Receiver<ClockChange>,
+    pub peers: Arc<AtomicUsize>,
+}
+
+/// Opens the Zenoh session `settings` describe.
+pub async fn open(settings: &ZenohSettings) -> anyhow::Result<Session> {
+    let config = zenoh_config(settings)?;
+    zenoh::open(config)
+        .await
+        .map_err(anyhow::Error::from_boxed)
+        .with_context(|| format!("cannot open the zenoh session on {:?}", settings.listen))
 }
 
 /// Opens the session and starts publishing the frames the returned sink is offered.
@@ -43,12 +66,18 @@ pub async fn start(
     settings: &ZenohSettings,
     inputs: ZenohInputs,
 ) -> anyhow::Result<(Box<dyn FrameSink>, ZenohHandle)> {
+    let session = open(settings).await?;
+    start_on(session, settings, inputs).await
+}
+
+/// [`start`] on a session already open (the server opens it first to ask for the
+/// session's clock before its tick loop exists).
+pub async fn start_on(
+    session: Session,
+    settings: &ZenohSettings,
+    inputs: ZenohInputs,
+) -> anyhow::Result<(Box<dyn FrameSink>, ZenohHandle)> {
     let keys = Keys::new(&settings.prefix)?;
-    let config = zenoh_config(settings)?;
-    let session = zenoh::open(config)
-        .await
-        .map_err(anyhow::Error::from_boxed)
-        .with_context(|| format!("cannot open the zenoh session on {:?}", settings.listen))?;
     tracing::info!(
         zid = %session.zid(),
         listen = ?settings.listen,
@@ -68,6 +97,22 @@ pub async fn start(
     )
     .await
     .context("cannot declare the environment key")?;
+    let process_token = match inputs.cluster {
+        Some(cluster) => {
+            session_clock::declare(
+                &session,
+                &keys,
+                &inputs.process_id,
+                cluster.clock,
+                cluster.changes,
+                inputs.requests.clone(),
+            )
+            .await
+            .context("cannot declare the session clock")?;
+            Some(processes::announce(&session, &keys, &inputs.process_id, cluster.peers).await?)
+        }
+        None => None,
+    };
     let directory = Directory::new(&inputs.process_id, keys.clone());
     let watcher = directory.clone();
     session
@@ -115,15 +160,28 @@ pub async fn start(
         .await
         .map_err(anyhow::Error::from_boxed)
         .context("cannot declare the state queryable")?;
+    let forwarder = Forwarder {
+        session: session.clone(),
+        keys: keys.clone(),
+        directory: directory.clone(),
+    };
     let (frames, queue) = mpsc::channel(FRAME_QUEUE);
     let (shutdown, stop) = oneshot::channel();
-    let publishing = Publishing::new(session.clone(), keys, &inputs.process_id, DECLARE_BUDGET);
+    let publishing = Publishing::new(
+        session.clone(),
+        keys.clone(),
+        &inputs.process_id,
+        DECLARE_BUDGET,
+    );
     let publishing = tokio::spawn(publishing.run(queue, stop));
     let handle = ZenohHandle::new(
         session,
         settings.listen.clone(),
-        settings.prefix.clone(),
+        keys,
+        inputs.process_id,
         directory,
+        forwarder,
+        process_token,
         shutdown,
         publishing,
     );

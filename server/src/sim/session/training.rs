@@ -39,10 +39,10 @@ impl Session {
         self.clock.status(self.current_tick())
     }
 
-    /// Sim time at the end of the next tick (0 before the first frame).
+    /// Sim time at the end of the next tick (the start's, before the first frame).
     pub(super) fn next_sim_time_s(&self) -> f64 {
         match self.produced {
-            None => 0.0,
+            None => self.clock.sim_time_s(),
             Some(_) => self.clock.next_sim_time_s(),
         }
     }
@@ -60,6 +60,7 @@ impl Session {
                 };
                 let _ = reply.send(result);
             }
+            Request::ClockChange { change } => self.schedule_clock_change(change),
             Request::PlaceShip {
                 id,
                 place,
@@ -113,8 +114,21 @@ impl Session {
         });
     }
 
-    /// Pause, resume, time scale and tick rate, in force from the next tick.
+    /// Pause, resume, time scale and tick rate, in force from the next tick (or, with
+    /// other processes in the session, from the tick every process takes it at).
     pub fn update_clock(
+        &mut self,
+        update: &SimUpdate,
+        author: &str,
+    ) -> Result<SimStatus, ApiError> {
+        if let Some(scheduled) = self.schedule_own_clock_change(update, author) {
+            return scheduled;
+        }
+        self.apply_clock_update(update, author)
+    }
+
+    /// Applies a clock change now, recording it with the next tick.
+    pub(super) fn apply_clock_update(
         &mut self,
         update: &SimUpdate,
         author: &str,
