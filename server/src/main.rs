@@ -32,6 +32,8 @@ enum Command {
     Inspect(cli::inspect::InspectArgs),
     /// Write a well-formed copy of a damaged recording.
     Recover(cli::recover::RecoverArgs),
+    /// Merge the recordings of one session's processes into one file, on one timeline.
+    Merge(cli::merge::MergeArgs),
     /// Measure performance: physics, server under load, helm latency, start-up, growth.
     #[command(subcommand)]
     Bench(cli::bench::BenchCommand),
@@ -48,6 +50,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Replay(args)) => cli::replay::run(args),
         Some(Command::Inspect(args)) => cli::inspect::run(args),
         Some(Command::Recover(args)) => cli::recover::run(args),
+        Some(Command::Merge(args)) => cli::merge::run(args),
         Some(Command::Bench(cmd)) => cli::bench::run(cmd),
     };
     match result {

@@ -53,8 +53,22 @@ pub struct RunningServer {
 
 /// Starts everything `config` asks for.
 pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
+    start_resumed(config, None).await
+}
+
+/// [`start`], with the ships of `resume` (`serve --resume`) in the first frame; a resumed
+/// ship replaces the configured ship of the same id.
+pub async fn start_resumed(
+    config: ServerConfig,
+    resume: Option<crate::replay::ResumePlan>,
+) -> anyhow::Result<RunningServer> {
     let registry = Arc::new(config.registry()?);
-    let initial = config.initial_ships(&registry)?;
+    let mut initial = config.initial_ships(&registry)?;
+    if let Some(plan) = &resume {
+        for id in plan.replace_initial(&mut initial) {
+            tracing::info!(ship = %id, "the resumed ship replaces the configured one");
+        }
+    }
     let (access, generated_tokens) =
         crate::access::Access::new(&config.access, &config.owners()?).context("access")?;
     let access = Arc::new(access);
@@ -62,7 +76,12 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
     if access_open {
         tracing::warn!("no access tokens configured: every client may do everything");
     }
-    let sim = Simulation::new(&config.session, registry.clone(), &initial)?;
+    let plane = config.session.plane();
+    let sim = Simulation::new_with(&config.session, registry.clone(), &initial, |session| {
+        resume
+            .as_ref()
+            .map_or(Ok(()), |plan| plan.queue(session, &plane))
+    })?;
     // One limiter for every transport, so a client's orders count once whichever way
     // they come.
     let limiter = Arc::new(config.limits.rate_limiter());

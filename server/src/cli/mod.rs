@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod inspect;
 pub mod manoeuvre;
+pub mod merge;
 pub mod recover;
 pub mod replay;
 pub mod report;

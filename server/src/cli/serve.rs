@@ -20,6 +20,7 @@ use std::path::PathBuf;
 use anyhow::Context as _;
 
 use crate::config::{self, ServerConfig};
+use crate::replay::ResumePlan;
 use crate::sim::TickSchedule;
 
 #[derive(Debug, Clone, Default, clap::Args)]
@@ -53,6 +54,11 @@ pub struct ServeArgs {
     /// Directory of extra ship definitions (*.toml).
     #[arg(long, value_name = "DIR")]
     pub ships_dir: Option<PathBuf>,
+    /// Start with the ships of this recording at their last recorded states (a damaged
+    /// file is read up to its last complete chunk); they replace configured ships of the
+    /// same id. The new session records into a new file.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub resume: Option<PathBuf>,
 }
 
 impl ServeArgs {
@@ -109,15 +115,32 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         .with_ansi(std::io::stderr().is_terminal())
         .try_init();
     let config = args.config()?;
+    let resume = match &args.resume {
+        Some(path) => Some(resume_plan(path, &config)?),
+        None => None,
+    };
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
         .context("cannot start the async runtime")?;
-    runtime.block_on(serve(config))
+    runtime.block_on(serve(config, resume))
 }
 
-async fn serve(config: ServerConfig) -> anyhow::Result<()> {
-    let server = crate::server::start(config).await?;
+/// Reads `--resume FILE` and says what it brings back (and any damage) before serving.
+fn resume_plan(path: &std::path::Path, config: &ServerConfig) -> anyhow::Result<ResumePlan> {
+    let plan = ResumePlan::read(path, &config.registry()?)?;
+    if let Some((offset, why)) = &plan.damage {
+        eprintln!(
+            "wheelhouse: warning: {} was read up to byte {offset} ({why})",
+            path.display()
+        );
+    }
+    say!("{}", plan.describe());
+    Ok(plan)
+}
+
+async fn serve(config: ServerConfig, resume: Option<ResumePlan>) -> anyhow::Result<()> {
+    let server = crate::server::start_resumed(config, resume).await?;
     say!("wheelhouse {} serving", env!("CARGO_PKG_VERSION"));
     say!("  http:      http://{}/api/v1", server.http_addr);
     if server.zenoh_endpoints.is_empty() {

@@ -8,15 +8,21 @@
 //!   the live Foxglove server at recorded pace.
 //! - [`inspect`]: a summary and one ship's track as CSV.
 //! - [`recover`]: a well-formed copy of a damaged file.
+//! - [`merge`]: several recordings (the processes of one session) on one timeline.
+//! - [`resume`]: the ships' last recorded states, for `serve --resume`.
 
 pub mod frames;
 pub mod inspect;
+pub mod merge;
 pub mod read;
 pub mod recover;
 pub mod republish;
+pub mod resume;
 pub mod verify;
 
+pub use merge::{merge, MergeReport};
 pub use read::Recorded;
 pub use recover::{recover, RecoverReport};
 pub use republish::{replay, ReplayOptions, ReplayReport};
+pub use resume::ResumePlan;
 pub use verify::{verify, Difference, VerifyReport};

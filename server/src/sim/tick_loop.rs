@@ -55,6 +55,17 @@ impl Simulation {
         registry: Arc<ShipRegistry>,
         initial: &[CreateShip],
     ) -> anyhow::Result<Self> {
+        Self::new_with(settings, registry, initial, |_| Ok(()))
+    }
+
+    /// [`Simulation::new`], with `setup` given the session after the initial ships are
+    /// queued and before its first frame (`serve --resume` queues the resumed ships).
+    pub fn new_with(
+        settings: &SessionSettings,
+        registry: Arc<ShipRegistry>,
+        initial: &[CreateShip],
+        setup: impl FnOnce(&mut Session) -> anyhow::Result<()>,
+    ) -> anyhow::Result<Self> {
         let mut session = Session::new(settings, registry).context("[session]")?;
         for (i, ship) in initial.iter().enumerate() {
             session.create(ship.clone()).map_err(|e| {
@@ -65,6 +76,7 @@ impl Simulation {
                 anyhow::anyhow!("{at}: {}", e.body.error.message)
             })?;
         }
+        setup(&mut session)?;
         let started_unix_ns = SystemTime::now()
             .duration_since(UNIX_EPOCH)
             .map_or(0, |d| d.as_nanos() as u64);
