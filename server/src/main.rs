@@ -34,6 +34,8 @@ enum Command {
     Recover(cli::recover::RecoverArgs),
     /// Run a Zenoh router between the processes of a session on several hosts.
     Router(cli::router::RouterArgs),
+    /// Merge the recordings of one session's processes into one file, on one timeline.
+    Merge(cli::merge::MergeArgs),
     /// Measure performance: physics, server under load, helm latency, start-up, growth.
     #[command(subcommand)]
     Bench(cli::bench::BenchCommand),
@@ -50,6 +52,7 @@ fn main() -> std::process::ExitCode {
         Some(Command::Replay(args)) => cli::replay::run(args),
         Some(Command::Inspect(args)) => cli::inspect::run(args),
         Some(Command::Recover(args)) => cli::recover::run(args),
+        Some(Command::Merge(args)) => cli::merge::run(args),
         Some(Command::Bench(cmd)) => cli::bench::run(cmd),
         Some(Command::Router(args)) => cli::router::run(args),
     };

@@ -23,6 +23,7 @@ use crate::http::{self, ApiState, StatusFn};
 use crate::recorder::{self, RecorderHandle, Scenario, SessionInfo};
 use crate::sim::messages::{FrameSink, Requests, TickFrame};
 use crate::sim::session::ClusterLink;
+use crate::sim::tick_loop::SessionStart;
 use crate::sim::{SimHandle, SimStats, Simulation};
 use crate::zenoh_io::{self, ZenohHandle};
 
@@ -55,8 +56,22 @@ pub struct RunningServer {
 
 /// Starts everything `config` asks for.
 pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
+    start_resumed(config, None).await
+}
+
+/// [`start`], with the ships of `resume` (`serve --resume`) in the first frame; a resumed
+/// ship replaces the configured ship of the same id.
+pub async fn start_resumed(
+    config: ServerConfig,
+    resume: Option<crate::replay::ResumePlan>,
+) -> anyhow::Result<RunningServer> {
     let registry = Arc::new(config.registry()?);
-    let initial = config.initial_ships(&registry)?;
+    let mut initial = config.initial_ships(&registry)?;
+    if let Some(plan) = &resume {
+        for id in plan.replace_initial(&mut initial) {
+            tracing::info!(ship = %id, "the resumed ship replaces the configured one");
+        }
+    }
     let (access, generated_tokens) =
         crate::access::Access::new(&config.access, &config.owners()?).context("access")?;
     let access = Arc::new(access);
@@ -95,21 +110,27 @@ pub async fn start(config: ServerConfig) -> anyhow::Result<RunningServer> {
         }
         None => (None, None),
     };
-    let sim = match Simulation::in_session(
-        &config.session,
-        registry.clone(),
-        &initial,
+    let plane = config.session.plane();
+    let start = SessionStart {
         link,
-        join.as_ref(),
-    ) {
-        Ok(sim) => sim,
-        Err(e) => {
-            if let Some(session) = zenoh_session {
-                let _ = session.close().await;
-            }
-            return Err(e);
-        }
+        join,
+        resume_at: resume.as_ref().map(|p| (p.last_tick, p.last_sim_time_s)),
     };
+    let setup = |session: &mut crate::sim::session::Session| {
+        resume
+            .as_ref()
+            .map_or(Ok(()), |plan| plan.queue(session, &plane))
+    };
+    let sim =
+        match Simulation::in_session(&config.session, registry.clone(), &initial, start, setup) {
+            Ok(sim) => sim,
+            Err(e) => {
+                if let Some(session) = zenoh_session {
+                    let _ = session.close().await;
+                }
+                return Err(e);
+            }
+        };
     // One limiter for every transport, so a client's orders count once whichever way
     // they come.
     let limiter = Arc::new(config.limits.rate_limiter());

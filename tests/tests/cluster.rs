@@ -52,6 +52,9 @@ const SESSION: &str = r#"
 [session]
 tick_hz = 20.0
 
+[recording]
+flush_interval_s = 0.2
+
 [[ships]]
 id = "a1"
 model = "kvlcc2-l7"
@@ -90,6 +93,7 @@ struct Process {
     child: Child,
     api: String,
     zenoh: String,
+    recording: PathBuf,
 }
 
 impl Drop for Process {
@@ -134,15 +138,24 @@ impl Process {
             }
         });
         let deadline = Instant::now() + PATIENCE;
-        let api = loop {
+        let (mut api, mut recording) = (None, None);
+        while api.is_none() || recording.is_none() {
             let line = rx
                 .recv_timeout(deadline.saturating_duration_since(Instant::now()))
                 .expect("the server prints its addresses");
             if let Some(url) = line.trim().strip_prefix("http:") {
-                break url.trim().to_owned();
+                api = Some(url.trim().to_owned());
             }
-        };
-        Process { child, api, zenoh }
+            if let Some(path) = line.trim().strip_prefix("recording:") {
+                recording = Some(PathBuf::from(path.trim()));
+            }
+        }
+        Process {
+            child,
+            api: api.unwrap(),
+            zenoh,
+            recording: recording.unwrap(),
+        }
     }
 
     fn kill(&mut self) {
@@ -459,6 +472,40 @@ async fn three_processes_behave_as_one_session() {
         (status, e["error"]["code"].as_str()),
         (404, Some("unknown_ship"))
     );
+
+    // It comes back from its recording: its ship at its last recorded state (the order
+    // given over Zenoh, not the configured revolutions), on the session's clock.
+    // Restarted as an operator would: the same endpoint (p3 reconnects to it), and
+    // connecting to the others.
+    let recording = p2.recording.clone();
+    let endpoint = p2.zenoh.clone();
+    let p2 = Process::start_with(
+        &session,
+        &dir,
+        &[
+            "--zenoh-listen",
+            &endpoint,
+            "--process-id",
+            "p2",
+            "--shard",
+            "2/2",
+            "--zenoh-connect",
+            &p1.zenoh,
+            "--zenoh-connect",
+            &p3.zenoh,
+            "--resume",
+            recording.to_str().unwrap(),
+        ],
+        endpoint.clone(),
+    );
+    for p in [&p1, &p2, &p3] {
+        http.until("b1 is back in the session", || async {
+            http.ids(p).await == ["a1", "a2", "b1"]
+        })
+        .await;
+    }
+    assert_eq!(http.ship(&p3, "b1").await["rps_order"], 4.0);
+    assert_in_step(&http, &[&p1, &p2, &p3]).await;
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -141,6 +141,13 @@ impl SimClock {
         self.steps_done = steps_done;
     }
 
+    /// This clock with the steps of `sim_time_s` done (a resumed recording's last tick).
+    pub fn resumed_at(&self, sim_time_s: f64) -> SimClock {
+        let mut clock = self.clone();
+        clock.steps_done = (sim_time_s / self.dt_s).round().max(0.0) as u64;
+        clock
+    }
+
     /// This clock as another process of the session needs it to join: the grid's
     /// `tick`, due at `due_unix_ns`.
     pub fn anchor(&self, process: &str, tick: u64, due_unix_ns: u64) -> ClockAnchor {

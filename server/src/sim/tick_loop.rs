@@ -37,6 +37,19 @@ const LOG_INTERVAL: Duration = Duration::from_secs(5);
 /// How often a paused loop looks up from its requests (for a stop).
 const PAUSED_POLL: Duration = Duration::from_millis(50);
 
+/// Where a session's clock starts, besides tick 0 of its own.
+#[derive(Debug, Default)]
+pub struct SessionStart {
+    /// The other processes of the session.
+    pub link: Option<ClusterLink>,
+    /// The running session's clock, as another process answered: this process's first
+    /// tick is on that grid.
+    pub join: Option<client_proto::ClockAnchor>,
+    /// `serve --resume` alone: the recording's last tick and its sim time, where the
+    /// clock goes on from (ignored when joining a running session).
+    pub resume_at: Option<(u64, f64)>,
+}
+
 /// A session ready to run: its first frame is built and its channels exist, so that the
 /// transports can be started (with [`Simulation::requests`] and [`Simulation::latest`])
 /// before the clock starts with [`Simulation::spawn`].
@@ -60,22 +73,37 @@ impl Simulation {
         registry: Arc<ShipRegistry>,
         initial: &[CreateShip],
     ) -> anyhow::Result<Self> {
-        Self::in_session(settings, registry, initial, None, None)
+        Self::new_with(settings, registry, initial, |_| Ok(()))
     }
 
-    /// A process of a session spread over several: `link` to the others, and the clock
-    /// of the session already running (`join`, as another process answered), whose grid
-    /// this one starts on.
+    /// [`Simulation::new`], with `setup` given the session after the initial ships are
+    /// queued and before its first frame (`serve --resume` queues the resumed ships).
+    pub fn new_with(
+        settings: &SessionSettings,
+        registry: Arc<ShipRegistry>,
+        initial: &[CreateShip],
+        setup: impl FnOnce(&mut Session) -> anyhow::Result<()>,
+    ) -> anyhow::Result<Self> {
+        Self::in_session(settings, registry, initial, SessionStart::default(), setup)
+    }
+
+    /// A process of a session spread over several, or one that resumes a recording:
+    /// where its clock starts (see [`SessionStart`]), then [`Simulation::new_with`].
     pub fn in_session(
         settings: &SessionSettings,
         registry: Arc<ShipRegistry>,
         initial: &[CreateShip],
-        link: Option<ClusterLink>,
-        join: Option<&client_proto::ClockAnchor>,
+        start: SessionStart,
+        setup: impl FnOnce(&mut Session) -> anyhow::Result<()>,
     ) -> anyhow::Result<Self> {
         let mut session = Session::new(settings, registry).context("[session]")?;
+        let SessionStart {
+            link,
+            join,
+            resume_at,
+        } = start;
         let mut first_due_unix_ns = None;
-        if let Some(anchor) = join {
+        if let Some(anchor) = &join {
             let start = grid::join(session.clock(), anchor, grid::unix_ns_now()).map_err(|e| {
                 anyhow::anyhow!("joining the session's clock: {}", e.body.error.message)
             })?;
@@ -87,6 +115,11 @@ impl Simulation {
             );
             first_due_unix_ns = Some(start.due_unix_ns);
             session.start_at(start.tick, start.clock);
+        } else if let Some((tick, sim_time_s)) = resume_at {
+            // Alone, a resumed session goes on from its recording's last tick.
+            let clock = session.clock().resumed_at(sim_time_s);
+            tracing::info!(tick, sim_time_s, "the clock continues from the recording");
+            session.start_at(tick, clock);
         }
         if let Some(link) = link {
             session.link(link);
@@ -100,6 +133,7 @@ impl Simulation {
                 anyhow::anyhow!("{at}: {}", e.body.error.message)
             })?;
         }
+        setup(&mut session)?;
         let started_unix_ns = SystemTime::now()
             .duration_since(UNIX_EPOCH)
             .map_or(0, |d| d.as_nanos() as u64);
