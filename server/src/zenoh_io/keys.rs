@@ -1,6 +1,9 @@
 //! The key expressions of the Zenoh API, all under one configurable prefix.
 //!
-//! - `{prefix}/ships/{id}/state`: states (published every tick; a queryable gives the latest);
+//! - `{prefix}/ships/{id}/state`: states, published every tick for the first
+//!   `per_ship_state_keys` ships (a queryable gives the latest of every ship);
+//! - `{prefix}/fleet/state`: the states of the ships beyond that, batched: each sample is
+//!   `{"tick","sim_time_s","states":[ShipState...]}` (see `fleet.rs`);
 //! - `{prefix}/ships/{id}/helm`: helm orders (put, or get for an acknowledgement);
 //! - `{prefix}/ships/{id}/events`: rejected orders and other ship events;
 //! - `{prefix}/ships/{id}`: the liveliness token of a ship that exists;
@@ -51,12 +54,18 @@ impl Keys {
         format!("{}/ships/{id}/events", self.prefix)
     }
 
-    /// Every ship's states: what a monitor subscribes to.
+    /// The batched states of the ships without a state key of their own.
+    pub fn fleet_state(&self) -> String {
+        format!("{}/fleet/state", self.prefix)
+    }
+
     /// The session's environment (wind, gusts, current).
     pub fn environment(&self) -> String {
         format!("{}/environment", self.prefix)
     }
 
+    /// Every per-ship state key: with [`fleet_state`](Self::fleet_state), what a monitor
+    /// subscribes to (and what the latest-state queryable answers for every ship).
     pub fn all_states(&self) -> String {
         format!("{}/ships/*/state", self.prefix)
     }
@@ -64,6 +73,11 @@ impl Keys {
     /// Every ship's helm: what one process's helm subscriber and queryable declare.
     pub fn all_helms(&self) -> String {
         format!("{}/ships/*/helm", self.prefix)
+    }
+
+    /// Every ship's liveliness token: what a watcher of the fleet's presence subscribes to.
+    pub fn all_ships(&self) -> String {
+        format!("{}/ships/*", self.prefix)
     }
 
     pub fn owner(&self, id: &str, process: &str) -> String {
@@ -107,6 +121,10 @@ mod tests {
         assert_eq!(keys.helm("a"), "wheelhouse/ships/a/helm");
         assert_eq!(keys.events("a"), "wheelhouse/ships/a/events");
         assert_eq!(keys.ship("a"), "wheelhouse/ships/a");
+        assert_eq!(keys.fleet_state(), "wheelhouse/fleet/state");
+        // Not under `ships/`, so it is no sibling of the ships' liveliness tokens.
+        let fleet = KeyExpr::try_from(keys.fleet_state()).unwrap();
+        assert!(!fleet.intersects(&KeyExpr::try_from(keys.all_states()).unwrap()));
         let all = KeyExpr::try_from(keys.all_states()).unwrap();
         assert!(all.intersects(&KeyExpr::try_from(keys.state("b_2")).unwrap()));
         assert!(Keys::new("site/room-1").is_ok());

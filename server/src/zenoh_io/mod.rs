@@ -1,7 +1,8 @@
 //! The Zenoh transport: states out, helm orders in, presence by liveliness.
 //!
-//! For every ship this process owns: its state on `{prefix}/ships/{id}/state` every tick
-//! (and a queryable there answering with the latest), helm orders on
+//! For every ship this process owns: its state every tick, on `{prefix}/ships/{id}/state`
+//! for the first `per_ship_state_keys` ships and batched on `{prefix}/fleet/state` beyond
+//! (a queryable on `ships/*/state` answers with the latest of every ship), helm orders on
 //! `{prefix}/ships/{id}/helm` (put, or get for an acknowledgement), ship events on
 //! `{prefix}/ships/{id}/events`, and the liveliness tokens `{prefix}/ships/{id}` and
 //! `{prefix}/owners/{id}/{process}`; for the session, the instructor's
@@ -10,12 +11,14 @@
 //!
 //! The state and helm keys are served by one wildcard queryable and subscriber per process
 //! rather than per ship: zenoh's declaration cost grows with the keys already declared,
-//! which made a 20 000-ship fleet take minutes to come online.
+//! which made a 20 000-ship fleet take minutes to come online. Publishing one sample per
+//! state is likewise what a large fleet cannot afford, hence the fleet key.
 
 mod config;
 mod credential;
 mod directory;
 mod environment;
+mod fleet;
 mod handle;
 mod helm;
 mod keys;
@@ -24,6 +27,7 @@ mod presence;
 mod publish;
 mod sink;
 mod start;
+mod state_keys;
 
 use std::path::PathBuf;
 
@@ -67,6 +71,10 @@ pub struct ZenohSettings {
     /// settings above are applied on top of it and win for every key they set.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub config_file: Option<PathBuf>,
+    /// Ships (the first seen) whose states go on their own `{prefix}/ships/{id}/state`;
+    /// the states of the others are batched on `{prefix}/fleet/state`. 0 puts every ship
+    /// on the fleet key.
+    pub per_ship_state_keys: usize,
 }
 
 impl Default for ZenohSettings {
@@ -83,6 +91,7 @@ impl Default for ZenohSettings {
             password: None,
             dictionary_file: None,
             config_file: None,
+            per_ship_state_keys: 1000,
         }
     }
 }

@@ -2,34 +2,16 @@
 //! `{prefix}/owners/{id}/{process}` (this process simulates it), declared when the ship
 //! first appears in a frame and undeclared when it is removed.
 //!
-//! They are the only per-ship declarations left (the helm and state keys are served by
-//! one wildcard subscriber and queryable per process, and states are put without a
-//! declared publisher), because declaration cost grows with the keys already declared.
-//! Tokens are what other processes and monitors watch, so they cannot be shared; the
-//! publishing task declares them within a time budget per frame instead.
+//! They are the only per-ship declarations besides the state keys of the first
+//! `per_ship_state_keys` ships (the helm and state keys are served by one wildcard
+//! subscriber and queryable per process), because declaration cost grows with the keys
+//! already declared. Tokens are what other processes and monitors watch, so they cannot be
+//! shared; the publishing task declares them within a time budget per frame instead.
 
-use zenoh::key_expr::KeyExpr;
 use zenoh::liveliness::LivelinessToken;
 use zenoh::Session;
 
 use super::keys::Keys;
-
-/// What the publishing task keeps per ship.
-pub struct ShipKeys {
-    /// `{prefix}/ships/{id}/state`, validated once.
-    pub state: KeyExpr<'static>,
-    /// Declared once the budget allows.
-    pub presence: Option<Presence>,
-}
-
-impl ShipKeys {
-    pub fn new(keys: &Keys, id: &str) -> zenoh::Result<Self> {
-        Ok(ShipKeys {
-            state: KeyExpr::try_from(keys.state(id))?,
-            presence: None,
-        })
-    }
-}
 
 pub struct Presence {
     ship: LivelinessToken,

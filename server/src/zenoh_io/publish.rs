@@ -1,16 +1,17 @@
 //! The publishing task: turns each tick frame into Zenoh traffic.
 //!
 //! Per frame it publishes the events, undeclares removed ships' presence, publishes every
-//! state on its ship's state key, and declares the presence tokens of ships seen for the
-//! first time. The per-tick path serialises into one reused buffer and allocates only the
-//! payload Zenoh takes ownership of; each ship's key is validated once.
+//! state (on its ship's own state key, or batched on the fleet key: see [`state_keys`]),
+//! and declares the presence tokens of ships seen for the first time. The per-tick path
+//! serialises into reused buffers and allocates only the payloads Zenoh takes ownership
+//! of.
 //!
-//! States go out with `Session::put` on undeclared keys rather than through per-ship
-//! publishers: in zenoh 1.10 each declaration costs time proportional to the keys already
-//! declared (20 000 publishers took 17 s in a release build), while a put on a key is
-//! routed without one. The liveliness tokens still need declaring, so a frame spends at
-//! most [`DECLARE_BUDGET`] on them and leaves the rest for the next frames: a large fleet's
-//! states flow from its first tick while its presence comes online.
+//! The liveliness tokens need one declaration per ship, whose cost in zenoh 1.10 grows with
+//! the keys already declared, so a frame spends at most [`DECLARE_BUDGET`] on them and
+//! leaves the rest for the next frames: a large fleet's states flow from its first tick
+//! while its presence comes online.
+//!
+//! [`state_keys`]: super::state_keys
 
 use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
@@ -18,11 +19,14 @@ use std::time::{Duration, Instant};
 
 use tokio::sync::{mpsc, oneshot};
 use zenoh::bytes::Encoding;
+use zenoh::key_expr::KeyExpr;
 use zenoh::qos::CongestionControl;
 use zenoh::Session;
 
+use super::fleet::FleetSample;
 use super::keys::Keys;
-use super::presence::{Presence, ShipKeys};
+use super::presence::Presence;
+use super::state_keys::{Route, StateKeys};
 use crate::sim::messages::TickFrame;
 
 /// Time a frame may spend declaring the presence of ships seen for the first time.
@@ -33,23 +37,36 @@ pub struct Publishing {
     keys: Keys,
     process: String,
     declare_budget: Duration,
-    ships: HashMap<String, ShipKeys>,
-    /// Ships whose keys or tokens failed: not retried every tick (the failure is logged
-    /// once).
+    state_keys: StateKeys,
+    /// The declared presence of every ship that has it.
+    ships: HashMap<String, Presence>,
+    /// Ships whose tokens failed: not retried every tick (the failure is logged once);
+    /// their states are still published.
     undeclarable: HashSet<String>,
     buf: Vec<u8>,
+    fleet: FleetSample,
 }
 
 impl Publishing {
-    pub fn new(session: Session, keys: Keys, process: &str, declare_budget: Duration) -> Self {
+    /// `per_ship_state_keys`: how many ships get a state key of their own (the rest go on
+    /// the fleet key).
+    pub fn new(
+        session: Session,
+        keys: Keys,
+        process: &str,
+        declare_budget: Duration,
+        per_ship_state_keys: usize,
+    ) -> Self {
         Publishing {
             session,
+            state_keys: StateKeys::new(keys.clone(), per_ship_state_keys),
             keys,
             process: process.to_owned(),
             declare_budget,
             ships: HashMap::new(),
             undeclarable: HashSet::new(),
             buf: Vec::with_capacity(1024),
+            fleet: FleetSample::default(),
         }
     }
 
@@ -74,11 +91,9 @@ impl Publishing {
                 }
             }
         }
-        for (id, ship) in self.ships.drain() {
-            if let Some(presence) = ship.presence {
-                if let Err(e) = presence.undeclare().await {
-                    tracing::warn!(ship = %id, "cannot undeclare a ship on zenoh: {e}");
-                }
+        for (id, presence) in self.ships.drain() {
+            if let Err(e) = presence.undeclare().await {
+                tracing::warn!(ship = %id, "cannot undeclare a ship on zenoh: {e}");
             }
         }
     }
@@ -100,55 +115,49 @@ impl Publishing {
         }
         for id in &frame.removed {
             self.undeclarable.remove(id);
-            if let Some(ShipKeys {
-                presence: Some(presence),
-                ..
-            }) = self.ships.remove(id)
-            {
+            if let Some(presence) = self.ships.remove(id) {
                 if let Err(e) = presence.undeclare().await {
                     tracing::warn!(ship = %id, "cannot undeclare a removed ship: {e}");
                 }
             }
         }
-        for state in &frame.states {
-            // A key expression clone is a reference count.
-            let Some(key) = self.keys_of(&state.id).map(|ship| ship.state.clone()) else {
-                continue;
-            };
-            self.buf.clear();
-            serde_json::to_writer(&mut self.buf, state).expect("states serialise");
-            // Drop, not Block: a slow subscriber must never stall the publishing task.
-            let sent = self
-                .session
-                .put(key, self.buf.as_slice())
-                .congestion_control(CongestionControl::Drop)
-                .encoding(Encoding::APPLICATION_JSON)
-                .await;
-            if let Err(e) = sent {
-                tracing::warn!(ship = %state.id, "cannot publish a state: {e}");
-            }
-        }
+        self.publish_states(frame).await;
         self.declare_presence(frame).await;
     }
 
-    /// The ship's keys, made on first sight; `None` if they cannot be (already reported).
-    fn keys_of(&mut self, id: &str) -> Option<&ShipKeys> {
-        if !self.ships.contains_key(id) {
-            if self.undeclarable.contains(id) {
-                return None;
-            }
-            match ShipKeys::new(&self.keys, id) {
-                Ok(keys) => {
-                    self.ships.insert(id.to_owned(), keys);
+    /// Every state once: on its ship's own key, or in one of the tick's fleet samples.
+    async fn publish_states(&mut self, frame: &TickFrame) {
+        for state in &frame.states {
+            match self.state_keys.route(&self.session, &state.id).await {
+                Route::Own(key) => {
+                    self.buf.clear();
+                    serde_json::to_writer(&mut self.buf, state).expect("states serialise");
+                    put(&self.session, key, &self.buf, &state.id).await;
                 }
-                Err(e) => {
-                    tracing::error!(ship = %id, "cannot make the ship's zenoh keys: {e}");
-                    self.undeclarable.insert(id.to_owned());
-                    return None;
+                Route::Fleet => {
+                    self.fleet.push(frame.tick, frame.sim_time_s, state);
+                    if self.fleet.is_full() {
+                        self.put_fleet().await;
+                    }
                 }
             }
         }
-        self.ships.get(id)
+        self.put_fleet().await;
+    }
+
+    /// Sends the open fleet sample, if any.
+    async fn put_fleet(&mut self) {
+        let key = match self.state_keys.fleet(&self.session).await {
+            Ok(key) => key,
+            Err(e) => {
+                tracing::error!("cannot make the fleet state key: {e}");
+                let _ = self.fleet.finish();
+                return;
+            }
+        };
+        if let Some(payload) = self.fleet.finish() {
+            put(&self.session, key, payload, "fleet").await;
+        }
     }
 
     /// Declares the tokens of ships that have none yet, for at most the budget (and at
@@ -158,10 +167,7 @@ impl Publishing {
         let mut declared = 0;
         let mut waiting = 0;
         for state in &frame.states {
-            let Some(ship) = self.ships.get_mut(&state.id) else {
-                continue;
-            };
-            if ship.presence.is_some() {
+            if self.ships.contains_key(&state.id) || self.undeclarable.contains(&state.id) {
                 continue;
             }
             if declared > 0 && Instant::now() >= declare_until {
@@ -172,11 +178,10 @@ impl Publishing {
             match Presence::declare(&self.session, &self.keys, &state.id, &self.process).await {
                 Ok(presence) => {
                     tracing::debug!(ship = %state.id, "declared on zenoh");
-                    ship.presence = Some(presence);
+                    self.ships.insert(state.id.clone(), presence);
                 }
                 Err(e) => {
                     tracing::error!(ship = %state.id, "cannot declare the ship on zenoh: {e}");
-                    self.ships.remove(&state.id);
                     self.undeclarable.insert(state.id.clone());
                 }
             }
@@ -188,7 +193,20 @@ impl Publishing {
 
     #[cfg(test)]
     fn present(&self) -> usize {
-        self.ships.values().filter(|s| s.presence.is_some()).count()
+        self.ships.len()
+    }
+}
+
+/// A state sample out. Drop, not Block: a slow subscriber must never stall the publishing
+/// task (the tick loop's offers are refused instead once its queue is full).
+async fn put(session: &Session, key: KeyExpr<'static>, payload: &[u8], what: &str) {
+    let sent = session
+        .put(key, payload)
+        .congestion_control(CongestionControl::Drop)
+        .encoding(Encoding::APPLICATION_JSON)
+        .await;
+    if let Err(e) = sent {
+        tracing::warn!(%what, "cannot publish a state: {e}");
     }
 }
 
@@ -243,6 +261,7 @@ mod tests {
             Keys::new("wheelhouse").unwrap(),
             "p1",
             Duration::ZERO,
+            1000,
         );
         let ids = ["a", "b", "c"];
         for tick in 0..3 {

@@ -117,7 +117,13 @@ pub async fn start(
         .context("cannot declare the state queryable")?;
     let (frames, queue) = mpsc::channel(FRAME_QUEUE);
     let (shutdown, stop) = oneshot::channel();
-    let publishing = Publishing::new(session.clone(), keys, &inputs.process_id, DECLARE_BUDGET);
+    let publishing = Publishing::new(
+        session.clone(),
+        keys,
+        &inputs.process_id,
+        DECLARE_BUDGET,
+        settings.per_ship_state_keys,
+    );
     let publishing = tokio::spawn(publishing.run(queue, stop));
     let handle = ZenohHandle::new(
         session,

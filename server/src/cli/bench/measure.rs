@@ -15,18 +15,24 @@ const USER_HZ: f64 = 100.0;
 
 /// User plus system CPU time this process has used, in seconds.
 pub fn cpu_seconds() -> anyhow::Result<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat").context("/proc/self/stat")?;
+    cpu_seconds_of("self")
+}
+
+/// The same for process `pid` (`self`, or a child's id).
+pub fn cpu_seconds_of(pid: &str) -> anyhow::Result<f64> {
+    let path = format!("/proc/{pid}/stat");
+    let stat = std::fs::read_to_string(&path).with_context(|| path.clone())?;
     // The command name (field 2) is in parentheses and may hold spaces: count after it.
     let rest = stat
         .rsplit_once(')')
         .map(|(_, r)| r)
-        .context("/proc/self/stat: no command name")?;
+        .with_context(|| format!("{path}: no command name"))?;
     let fields: Vec<&str> = rest.split_whitespace().collect();
     // utime and stime are fields 14 and 15 of the whole line, 12 and 13 after the name.
     let ticks = |i: usize| -> anyhow::Result<f64> {
         Ok(fields
             .get(i)
-            .context("/proc/self/stat: too few fields")?
+            .with_context(|| format!("{path}: too few fields"))?
             .parse::<f64>()?)
     };
     Ok((ticks(11)? + ticks(12)?) / USER_HZ)

@@ -2,14 +2,15 @@
 //!
 //! It starts the server in this process (recording on, Zenoh publishing on, HTTP on a
 //! free loopback port) with `--ships` ships, spawns this same binary as `bench subscriber`
-//! in another process to receive every state over Zenoh, and waits until that subscriber
-//! has received a state of every ship: Zenoh declares each ship's publisher one by one
-//! within a time budget per frame, so a large fleet comes online over many ticks, and a
-//! window measured before then would flatter the publishing cost. After `--warmup` seconds
-//! more it measures a window of `--seconds`: tick lateness (the loop's own histogram),
-//! states recorded (the recorder's frames written, from `/health`) and received (the
-//! subscriber's count), CPU and memory of this process (server and bench; the subscriber
-//! is not counted), and the recording's size per state at the end.
+//! in another process to receive every state over Zenoh (per-ship state keys for the
+//! first `--per-ship-state-keys` ships, the fleet key for the rest), and waits until that
+//! subscriber has received a state of every ship and seen every ship's liveliness token
+//! (declared within a time budget per frame, so a large fleet's presence comes online over
+//! many ticks, at a CPU cost that would otherwise fall in the window). After `--warmup` seconds more it measures a window of
+//! `--seconds`: tick lateness (the loop's own histogram), states recorded (the recorder's
+//! frames written, from `/health`) and received (the subscriber's count), CPU and memory
+//! of this process (server and bench; the subscriber's CPU is reported apart), RSS sampled
+//! through the window, and the recording's size per state at the end.
 //!
 //! `--find-max` runs it repeatedly, bisecting between `--min-ships` and `--ships` for at
 //! most `--max-runs` runs, for the largest fleet with no late tick in the window.
@@ -24,7 +25,9 @@ use anyhow::{bail, Context};
 use serde::Serialize;
 use serde_json::{json, Value};
 
-use super::measure::{cpu_seconds, free_port, get_json, peak_rss_mb, print, r3, rss_mb};
+use super::measure::{
+    cpu_seconds, cpu_seconds_of, free_port, get_json, peak_rss_mb, print, r3, rss_mb,
+};
 use crate::config::{InitialShip, ServerConfig};
 use crate::physics::equilibrium::steady_surge_speed;
 use crate::ships::ShipRegistry;
@@ -75,6 +78,10 @@ pub struct RunOptions {
     /// after it); default: the system's temporary directory.
     #[arg(long, value_name = "DIR")]
     pub record_dir: Option<PathBuf>,
+    /// The server's `[zenoh] per_ship_state_keys`: ships with a state key of their own,
+    /// the rest batched on the fleet key.
+    #[arg(long, value_name = "N", default_value_t = 1000)]
+    pub per_ship_state_keys: usize,
 }
 
 /// The figures of one server run; the field names are the JSON keys.
@@ -95,11 +102,31 @@ pub struct ServerFigures {
     pub peak_rss_mb: f64,
     /// RSS at the end of the window less RSS at its start (after the warm-up).
     pub rss_growth_mb: f64,
+    /// Mean RSS over the window's first and last quarters (sampled every 0.5 s): flat
+    /// memory has them equal.
+    pub rss_mb_first_quarter: f64,
+    pub rss_mb_last_quarter: f64,
+    /// The server's `per_ship_state_keys` in this run.
+    pub per_ship_state_keys: usize,
+    /// Received ÷ recorded: 1 when the subscriber got every state.
+    pub states_received_ratio: f64,
+    /// Fleet-key samples the subscriber received per second, and samples it could not
+    /// parse over the window (a defect if not 0).
+    pub fleet_samples_per_s: f64,
+    pub subscriber_bad_samples: u64,
+    /// The subscriber process's CPU in the window (not in `cpu_percent`).
+    pub subscriber_cpu_percent: f64,
     /// `server::start` with this fleet, until it returned.
     pub startup_ms: f64,
     /// From the start until the subscriber had received a state of every ship; `null`
     /// if it had not by `--ready-timeout` (the window was measured anyway).
     pub subscriber_ready_s: Option<f64>,
+    /// From the start until the subscriber saw every ship's liveliness token (the
+    /// publishing task declares them within a time budget per frame); `null` likewise.
+    /// The window starts after both.
+    pub presence_ready_s: Option<f64>,
+    /// Ships whose token the subscriber saw by the end of the window.
+    pub subscriber_ships_alive: i64,
     /// Distinct ships the subscriber had received a state of by the end of the window.
     pub subscriber_ships_seen: u64,
     /// Late ticks before the window (start-up, Zenoh declarations, warm-up).
@@ -276,6 +303,9 @@ struct SubReport {
     t_s: f64,
     received: u64,
     distinct: u64,
+    fleet_samples: u64,
+    bad_samples: u64,
+    alive: i64,
 }
 
 /// The subscriber process; killed (stdin closed, then kill) when dropped.
@@ -308,6 +338,9 @@ impl Subscriber {
                     t_s: v["t_s"].as_f64().unwrap_or(0.0),
                     received: v["received"].as_u64().unwrap_or(0),
                     distinct: v["distinct"].as_u64().unwrap_or(0),
+                    fleet_samples: v["fleet_samples"].as_u64().unwrap_or(0),
+                    bad_samples: v["bad_samples"].as_u64().unwrap_or(0),
+                    alive: v["alive"].as_i64().unwrap_or(0),
                 };
                 if let Ok(mut latest) = sink.lock() {
                     *latest = Some(report);
@@ -315,6 +348,10 @@ impl Subscriber {
             }
         });
         Ok(Subscriber { child, latest })
+    }
+
+    fn cpu_seconds(&self) -> anyhow::Result<f64> {
+        cpu_seconds_of(&self.child.id().to_string())
     }
 
     fn latest(&mut self) -> anyhow::Result<Option<SubReport>> {
@@ -357,6 +394,35 @@ impl Drop for Subscriber {
     }
 }
 
+/// Mean RSS over the first and last quarters of a window.
+struct RssQuarters {
+    first_quarter: f64,
+    last_quarter: f64,
+}
+
+/// Waits out the window that started at `start`, sampling this process's RSS every 0.5 s.
+async fn rss_over(start: Instant, seconds: f64) -> anyhow::Result<RssQuarters> {
+    const EVERY: Duration = Duration::from_millis(500);
+    let window = Duration::from_secs_f64(seconds);
+    let mut samples = vec![(0.0, rss_mb()?)];
+    loop {
+        let left = window.saturating_sub(start.elapsed());
+        if left.is_zero() {
+            break;
+        }
+        tokio::time::sleep(left.min(EVERY)).await;
+        samples.push((start.elapsed().as_secs_f64() / seconds, rss_mb()?));
+    }
+    let mean = |keep: &dyn Fn(f64) -> bool| {
+        let v: Vec<f64> = samples.iter().filter(|s| keep(s.0)).map(|s| s.1).collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    Ok(RssQuarters {
+        first_quarter: mean(&|at| at <= 0.25),
+        last_quarter: mean(&|at| at >= 0.75),
+    })
+}
+
 /// The recorder's frames written, from `/health`.
 async fn frames_written(addr: std::net::SocketAddr) -> anyhow::Result<u64> {
     let (status, body) = get_json(addr, "/health").await?;
@@ -389,7 +455,8 @@ async fn measure(
     dir: &std::path::Path,
 ) -> anyhow::Result<ServerFigures> {
     let endpoint = format!("tcp/127.0.0.1:{}", free_port()?);
-    let config = config(ships, hz, &options.ship, &endpoint, dir)?;
+    let mut config = config(ships, hz, &options.ship, &endpoint, dir)?;
+    config.zenoh.per_ship_state_keys = options.per_ship_state_keys;
     let t0 = Instant::now();
     let server = crate::server::start(config).await.context("server start")?;
     let startup_ms = t0.elapsed().as_secs_f64() * 1e3;
@@ -399,20 +466,25 @@ async fn measure(
         let mut sub = Subscriber::spawn(&endpoint, ships)?;
         let ready_by = t0 + Duration::from_secs_f64(options.ready_timeout);
         let mut subscriber_ready_s = None;
+        let mut presence_ready_s = None;
         loop {
-            let seen = sub.latest()?.map_or(0, |r| r.distinct);
-            if seen >= ships as u64 {
+            let now = sub.latest()?.unwrap_or_default();
+            if subscriber_ready_s.is_none() && now.distinct >= ships as u64 {
                 subscriber_ready_s = Some(r3(t0.elapsed().as_secs_f64()));
+            }
+            if presence_ready_s.is_none() && now.alive >= ships as i64 {
+                presence_ready_s = Some(r3(t0.elapsed().as_secs_f64()));
+            }
+            if subscriber_ready_s.is_some() && presence_ready_s.is_some() {
                 break;
             }
             if Instant::now() > ready_by {
                 // Measured anyway: the tick loop and the recorder still carry every ship,
-                // and the figures say how many the subscriber had (the Zenoh declarations
-                // of a large fleet are what is slow).
+                // and the figures say how many the subscriber had.
                 eprintln!(
-                    "bench server: the subscriber has received only {seen} of {ships} ships \
-                     after {} s (--ready-timeout); measuring anyway",
-                    options.ready_timeout
+                    "bench server: after {} s (--ready-timeout) the subscriber has states of \
+                     {} and tokens of {} of {ships} ships; measuring anyway",
+                    options.ready_timeout, now.distinct, now.alive
                 );
                 break;
             }
@@ -425,11 +497,13 @@ async fn measure(
         let busy0 = stats.busy_ns();
         let f0 = frames_written(http).await?;
         let r0 = sub.next().await?;
+        let sub_cpu0 = sub.cpu_seconds()?;
         let (cpu0, rss0, w0) = (cpu_seconds()?, rss_mb()?, Instant::now());
 
-        tokio::time::sleep(Duration::from_secs_f64(seconds)).await;
+        let rss = rss_over(w0, seconds).await?;
 
         let (cpu1, rss1, wall) = (cpu_seconds()?, rss_mb()?, w0.elapsed().as_secs_f64());
+        let sub_cpu = sub.cpu_seconds()? - sub_cpu0;
         let s1 = stats.snapshot();
         let h = stats.lateness().snapshot().since(&h0);
         let busy = stats.busy_ns() - busy0;
@@ -439,6 +513,8 @@ async fn measure(
         let ticks_run = s1.tick - s0.tick;
         let ms = |d: Duration| r3(d.as_secs_f64() * 1e3);
         let cpu = cpu1 - cpu0;
+        let recorded_per_s = (f1 - f0) as f64 * ships as f64 / wall;
+        let received_per_s = (r1.received - r0.received) as f64 / (r1.t_s - r0.t_s);
         anyhow::Ok(ServerFigures {
             ships,
             hz,
@@ -448,14 +524,25 @@ async fn measure(
             tick_lateness_p50_ms: ms(h.quantile(0.5)),
             tick_lateness_p99_ms: ms(h.quantile(0.99)),
             tick_lateness_max_ms: ms(h.max()),
-            states_recorded_per_s: r3((f1 - f0) as f64 * ships as f64 / wall),
-            states_received_per_s: r3((r1.received - r0.received) as f64 / (r1.t_s - r0.t_s)),
+            states_recorded_per_s: r3(recorded_per_s),
+            states_received_per_s: r3(received_per_s),
             mcap_bytes_per_state: 0.0,
             cpu_percent: r3(cpu / wall * 100.0),
             peak_rss_mb: 0.0,
             rss_growth_mb: r3(rss1 - rss0),
+            rss_mb_first_quarter: r3(rss.first_quarter),
+            rss_mb_last_quarter: r3(rss.last_quarter),
+            per_ship_state_keys: options.per_ship_state_keys,
+            states_received_ratio: r3(received_per_s / recorded_per_s.max(f64::MIN_POSITIVE)),
+            fleet_samples_per_s: r3(
+                (r1.fleet_samples - r0.fleet_samples) as f64 / (r1.t_s - r0.t_s)
+            ),
+            subscriber_bad_samples: r1.bad_samples - r0.bad_samples,
+            subscriber_cpu_percent: r3(sub_cpu / wall * 100.0),
             startup_ms: r3(startup_ms),
             subscriber_ready_s,
+            presence_ready_s,
+            subscriber_ships_alive: r1.alive,
             subscriber_ships_seen: r1.distinct,
             ticks_late_before_window: s0.late_ticks,
             cpu_ms_per_tick: r3(cpu * 1e3 / ticks_run.max(1) as f64),

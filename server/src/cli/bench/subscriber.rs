@@ -2,18 +2,25 @@
 //! process of its own so that receiving does not share the server's CPU accounting.
 //!
 //! It connects as a Zenoh client to the given endpoint, subscribes to every ship's state
-//! and prints one JSON line every `--report-ms`: `{"t_s", "received", "distinct"}` (time
-//! since it subscribed, states received, distinct ships seen). Counting ships costs a set
-//! insertion per state, so it stops once `--expect` ships have been seen. It exits when
-//! its standard input closes, so it never outlives the bench that spawned it.
+//! (the per-ship keys `{prefix}/ships/*/state`, one state a sample, and the fleet key
+//! `{prefix}/fleet/state`, many) and prints one JSON line every `--report-ms`:
+//! `{"t_s", "received", "distinct", "fleet_samples", "bad_samples", "alive"}` (time since
+//! it subscribed, states received, distinct ships seen, fleet samples, samples that were
+//! not the JSON expected, ships whose liveliness token `{prefix}/ships/{id}` is up). A fleet sample is parsed to count its states, as any client would
+//! have to; counting ships costs a set insertion per state, so it stops once `--expect`
+//! ships have been seen. It exits when its standard input closes, so it never outlives the
+//! bench that spawned it.
 
 use std::collections::HashSet;
 use std::io::{Read, Write};
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI64, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
+use serde::de::IgnoredAny;
+use serde::Deserialize;
+use zenoh::sample::SampleKind;
 
 use crate::zenoh_io::{zenoh_config, Keys, ZenohSettings};
 
@@ -36,8 +43,66 @@ pub struct SubscriberArgs {
 struct Counts {
     received: AtomicU64,
     distinct: AtomicU64,
+    fleet_samples: AtomicU64,
+    bad_samples: AtomicU64,
+    alive: AtomicI64,
     all_seen: AtomicBool,
     ids: Mutex<HashSet<String>>,
+}
+
+impl Counts {
+    fn saw(&self, id: &str, expect: u64) {
+        if let Ok(mut ids) = self.ids.lock() {
+            if !ids.contains(id) {
+                ids.insert(id.to_owned());
+                let n = ids.len() as u64;
+                self.distinct.store(n, Ordering::Relaxed);
+                if n >= expect {
+                    self.all_seen.store(true, Ordering::Relaxed);
+                }
+            }
+        }
+    }
+
+    /// A fleet sample: its states counted, their ids read while ships are still unseen.
+    fn fleet(&self, payload: &[u8], expect: u64) {
+        self.fleet_samples.fetch_add(1, Ordering::Relaxed);
+        if self.all_seen.load(Ordering::Relaxed) {
+            match serde_json::from_slice::<FleetSample<IgnoredAny>>(payload) {
+                Ok(f) => self.add(f.states.len()),
+                Err(_) => self.bad(),
+            }
+            return;
+        }
+        match serde_json::from_slice::<FleetSample<IdOnly>>(payload) {
+            Ok(f) => {
+                self.add(f.states.len());
+                for s in &f.states {
+                    self.saw(&s.id, expect);
+                }
+            }
+            Err(_) => self.bad(),
+        }
+    }
+
+    fn add(&self, states: usize) {
+        self.received.fetch_add(states as u64, Ordering::Relaxed);
+    }
+
+    fn bad(&self) {
+        self.bad_samples.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
+/// `{"tick","sim_time_s","states":[...]}`: only the states are read.
+#[derive(Deserialize)]
+struct FleetSample<S> {
+    states: Vec<S>,
+}
+
+#[derive(Deserialize)]
+struct IdOnly {
+    id: String,
 }
 
 pub fn run(args: SubscriberArgs) -> anyhow::Result<()> {
@@ -61,27 +126,38 @@ async fn subscribe(args: SubscriberArgs) -> anyhow::Result<()> {
         .map_err(anyhow::Error::from_boxed)
         .with_context(|| format!("cannot connect to {}", args.connect))?;
     let counts = Arc::new(Counts::default());
-    let sink = counts.clone();
     let expect = args.expect;
-    let _subscriber = session
+    let sink = counts.clone();
+    let _per_ship = session
         .declare_subscriber(keys.all_states())
         .callback(move |sample| {
-            sink.received.fetch_add(1, Ordering::Relaxed);
+            sink.add(1);
             if sink.all_seen.load(Ordering::Relaxed) {
                 return;
             }
             // `{prefix}/ships/{id}/state`: the id is the next-to-last chunk.
             let id = sample.key_expr().as_str().rsplit('/').nth(1).unwrap_or("");
-            if let Ok(mut ids) = sink.ids.lock() {
-                if !ids.contains(id) {
-                    ids.insert(id.to_owned());
-                    let n = ids.len() as u64;
-                    sink.distinct.store(n, Ordering::Relaxed);
-                    if n >= expect {
-                        sink.all_seen.store(true, Ordering::Relaxed);
-                    }
-                }
-            }
+            sink.saw(id, expect);
+        })
+        .await
+        .map_err(anyhow::Error::from_boxed)?;
+    let sink = counts.clone();
+    let _fleet = session
+        .declare_subscriber(keys.fleet_state())
+        .callback(move |sample| sink.fleet(&sample.payload().to_bytes(), expect))
+        .await
+        .map_err(anyhow::Error::from_boxed)?;
+    let sink = counts.clone();
+    let _presence = session
+        .liveliness()
+        .declare_subscriber(keys.all_ships())
+        .history(true)
+        .callback(move |sample| {
+            let change = match sample.kind() {
+                SampleKind::Put => 1,
+                SampleKind::Delete => -1,
+            };
+            sink.alive.fetch_add(change, Ordering::Relaxed);
         })
         .await
         .map_err(anyhow::Error::from_boxed)?;
@@ -102,6 +178,9 @@ async fn subscribe(args: SubscriberArgs) -> anyhow::Result<()> {
             "t_s": start.elapsed().as_secs_f64(),
             "received": counts.received.load(Ordering::Relaxed),
             "distinct": counts.distinct.load(Ordering::Relaxed),
+            "fleet_samples": counts.fleet_samples.load(Ordering::Relaxed),
+            "bad_samples": counts.bad_samples.load(Ordering::Relaxed),
+            "alive": counts.alive.load(Ordering::Relaxed),
         });
         if writeln!(stdout, "{line}")
             .and_then(|()| stdout.flush())
@@ -110,7 +189,9 @@ async fn subscribe(args: SubscriberArgs) -> anyhow::Result<()> {
             break; // The bench has gone.
         }
     }
-    drop(_subscriber);
+    drop(_per_ship);
+    drop(_fleet);
+    drop(_presence);
     let _ = session.close().await;
     Ok(())
 }
