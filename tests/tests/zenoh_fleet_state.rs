@@ -233,7 +233,13 @@ async fn the_first_ships_get_their_own_keys_and_the_rest_share_the_fleet_key() {
         f.ships.retain(|s| s != "a");
         f.ships.push("f".into());
         f.removed.push("a".into());
-        received.lock().unwrap().keys().next_back().copied().unwrap()
+        received
+            .lock()
+            .unwrap()
+            .keys()
+            .next_back()
+            .copied()
+            .unwrap()
     };
     let got = ticks(&received, changed_at + 3, 5, 5).await;
     let mut want = on(&["b"], "own");

@@ -4,9 +4,10 @@
 //! free loopback port) with `--ships` ships, spawns this same binary as `bench subscriber`
 //! in another process to receive every state over Zenoh (per-ship state keys for the
 //! first `--per-ship-state-keys` ships, the fleet key for the rest), and waits until that
-//! subscriber has received a state of every ship and seen every ship's liveliness token
-//! (declared within a time budget per frame, so a large fleet's presence comes online over
-//! many ticks, at a CPU cost that would otherwise fall in the window). After `--warmup` seconds more it measures a window of
+//! subscriber has received a state of every ship (with `--wait-presence`, also seen every
+//! ship's liveliness token: they are declared within a time budget per frame, so a large
+//! fleet's presence comes online over many ticks, and that CPU falls in the window
+//! otherwise; `presence_ready_s` says when it came). After `--warmup` seconds more it measures a window of
 //! `--seconds`: tick lateness (the loop's own histogram), states recorded (the recorder's
 //! frames written, from `/health`) and received (the subscriber's count), CPU and memory
 //! of this process (server and bench; the subscriber's CPU is reported apart), RSS sampled
@@ -82,6 +83,10 @@ pub struct RunOptions {
     /// the rest batched on the fleet key.
     #[arg(long, value_name = "N", default_value_t = 1000)]
     pub per_ship_state_keys: usize,
+    /// Also wait (up to --ready-timeout) for every ship's liveliness token before the
+    /// window, so that declaring them is not measured in it.
+    #[arg(long)]
+    pub wait_presence: bool,
 }
 
 /// The figures of one server run; the field names are the JSON keys.
@@ -122,8 +127,8 @@ pub struct ServerFigures {
     /// if it had not by `--ready-timeout` (the window was measured anyway).
     pub subscriber_ready_s: Option<f64>,
     /// From the start until the subscriber saw every ship's liveliness token (the
-    /// publishing task declares them within a time budget per frame); `null` likewise.
-    /// The window starts after both.
+    /// publishing task declares them within a time budget per frame), if it did by the
+    /// window's end; the window starts after it only with `--wait-presence`.
     pub presence_ready_s: Option<f64>,
     /// Ships whose token the subscriber saw by the end of the window.
     pub subscriber_ships_alive: i64,
@@ -400,8 +405,13 @@ struct RssQuarters {
     last_quarter: f64,
 }
 
-/// Waits out the window that started at `start`, sampling this process's RSS every 0.5 s.
-async fn rss_over(start: Instant, seconds: f64) -> anyhow::Result<RssQuarters> {
+/// Waits out the window that started at `start`, sampling this process's RSS (and calling
+/// `also`) every 0.5 s.
+async fn rss_over(
+    start: Instant,
+    seconds: f64,
+    mut also: impl FnMut() -> anyhow::Result<()>,
+) -> anyhow::Result<RssQuarters> {
     const EVERY: Duration = Duration::from_millis(500);
     let window = Duration::from_secs_f64(seconds);
     let mut samples = vec![(0.0, rss_mb()?)];
@@ -412,6 +422,7 @@ async fn rss_over(start: Instant, seconds: f64) -> anyhow::Result<RssQuarters> {
         }
         tokio::time::sleep(left.min(EVERY)).await;
         samples.push((start.elapsed().as_secs_f64() / seconds, rss_mb()?));
+        also()?;
     }
     let mean = |keep: &dyn Fn(f64) -> bool| {
         let v: Vec<f64> = samples.iter().filter(|s| keep(s.0)).map(|s| s.1).collect();
@@ -475,7 +486,9 @@ async fn measure(
             if presence_ready_s.is_none() && now.alive >= ships as i64 {
                 presence_ready_s = Some(r3(t0.elapsed().as_secs_f64()));
             }
-            if subscriber_ready_s.is_some() && presence_ready_s.is_some() {
+            if subscriber_ready_s.is_some()
+                && (presence_ready_s.is_some() || !options.wait_presence)
+            {
                 break;
             }
             if Instant::now() > ready_by {
@@ -500,7 +513,14 @@ async fn measure(
         let sub_cpu0 = sub.cpu_seconds()?;
         let (cpu0, rss0, w0) = (cpu_seconds()?, rss_mb()?, Instant::now());
 
-        let rss = rss_over(w0, seconds).await?;
+        let rss = rss_over(w0, seconds, || {
+            if presence_ready_s.is_none() && sub.latest()?.unwrap_or_default().alive >= ships as i64
+            {
+                presence_ready_s = Some(r3(t0.elapsed().as_secs_f64()));
+            }
+            Ok(())
+        })
+        .await?;
 
         let (cpu1, rss1, wall) = (cpu_seconds()?, rss_mb()?, w0.elapsed().as_secs_f64());
         let sub_cpu = sub.cpu_seconds()? - sub_cpu0;

@@ -147,8 +147,16 @@ async fn subscribe(args: SubscriberArgs) -> anyhow::Result<()> {
         .callback(move |sample| sink.fleet(&sample.payload().to_bytes(), expect))
         .await
         .map_err(anyhow::Error::from_boxed)?;
+    // The tokens on a session of their own: in the session that receives the states, the
+    // 20 000 token resources under `ships/` would be matched against every per-ship
+    // sample it routes (zenoh scans a node's children), which cut what it received by
+    // three quarters in a 2 000-ship run.
+    let presence = zenoh::open(zenoh_config(&settings)?)
+        .await
+        .map_err(anyhow::Error::from_boxed)
+        .with_context(|| format!("cannot connect to {}", args.connect))?;
     let sink = counts.clone();
-    let _presence = session
+    let _presence = presence
         .liveliness()
         .declare_subscriber(keys.all_ships())
         .history(true)
@@ -192,6 +200,7 @@ async fn subscribe(args: SubscriberArgs) -> anyhow::Result<()> {
     drop(_per_ship);
     drop(_fleet);
     drop(_presence);
+    let _ = presence.close().await;
     let _ = session.close().await;
     Ok(())
 }
