@@ -85,9 +85,4 @@ impl StateKeys {
         self.fleet = Some(key.clone());
         Ok(key)
     }
-
-    #[cfg(test)]
-    pub fn own_keys(&self) -> usize {
-        self.own.len()
-    }
 }
