@@ -172,6 +172,7 @@ pub async fn start_on(
         keys.clone(),
         &inputs.process_id,
         DECLARE_BUDGET,
+        settings.per_ship_state_keys,
     );
     let publishing = tokio::spawn(publishing.run(queue, stop));
     let handle = ZenohHandle::new(
