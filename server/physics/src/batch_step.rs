@@ -98,8 +98,63 @@ impl ControlLanes {
 /// Advances four ships by `dt` seconds. Returns the new states and the mask of lanes
 /// whose new state is finite; a lane that is not keeps nothing of its result (the caller
 /// keeps the previous state, as [`crate::StepError`] says).
+///
+/// Runs the copy of the step compiled with AVX2 where the CPU has it, the portable copy
+/// elsewhere: the same operations in the same order, so the same bits (see
+/// [`crate::lane`]; the lane tests compare both copies).
 #[inline]
 pub fn rk4_lanes(
+    model: &ModelLanes,
+    s: &StateLanes,
+    c: &ControlLanes,
+    env: &EnvLanes,
+    dt: f64,
+) -> (StateLanes, F) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { rk4_lanes_avx2(model, s, c, env, dt) };
+    }
+    rk4_lanes_portable(model, s, c, env, dt)
+}
+
+/// Which copy of the step [`rk4_lanes`] runs on this CPU: `"avx2"` or `"portable"`.
+pub fn lane_code() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        return "avx2";
+    }
+    "portable"
+}
+
+/// The step compiled with AVX2's 256-bit registers, float and integer. Not FMA: that is a
+/// feature of its own, left off, since fusing would change the rounding.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn rk4_lanes_avx2(
+    model: &ModelLanes,
+    s: &StateLanes,
+    c: &ControlLanes,
+    env: &EnvLanes,
+    dt: f64,
+) -> (StateLanes, F) {
+    rk4_body(model, s, c, env, dt)
+}
+
+/// The step for the build's baseline target (SSE2 pairs on x86-64); public so that the
+/// tests can check it against the copy [`rk4_lanes`] picks.
+pub fn rk4_lanes_portable(
+    model: &ModelLanes,
+    s: &StateLanes,
+    c: &ControlLanes,
+    env: &EnvLanes,
+    dt: f64,
+) -> (StateLanes, F) {
+    rk4_body(model, s, c, env, dt)
+}
+
+#[inline(always)]
+fn rk4_body(
     model: &ModelLanes,
     s: &StateLanes,
     c: &ControlLanes,
@@ -235,4 +290,94 @@ fn axpy(y: &[F; 6], h: F, k: &[F; 6]) -> [F; 6] {
         out[i] = y[i] + h * k[i];
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{rk4_lanes, rk4_lanes_portable, ControlLanes, StateLanes};
+    use crate::batch::{EnvLanes, ModelLanes};
+    use crate::{Controls, Environment, ShipModel, ShipSpec, ShipState, DEFAULT_DT_S};
+
+    fn preset(text: &str) -> ShipModel {
+        let spec: ShipSpec = toml::from_str(text).expect("preset parses");
+        ShipModel::new(spec).expect("valid")
+    }
+
+    /// Both copies of the step, four different ships in the lanes (one family per group),
+    /// through hard-over turns, engine changes, astern, wind and current, and lanes that
+    /// blow up or carry headings far beyond a turn: the same bits every step.
+    #[test]
+    fn the_dispatched_step_and_the_portable_step_give_the_same_bits() {
+        let paper = [
+            preset(include_str!("../../../config/ships/esso-osaka-3m.toml")),
+            preset(include_str!("../../../config/ships/esso-osaka.toml")),
+        ];
+        let standard = [
+            preset(include_str!("../../../config/ships/kvlcc2-l7.toml")),
+            preset(include_str!("../../../config/ships/kvlcc2.toml")),
+        ];
+        let windy = Environment {
+            current_north_mps: 0.3,
+            current_east_mps: -0.2,
+            wind_north_mps: -8.0,
+            wind_east_mps: 5.0,
+        };
+        println!("lane code: {}", super::lane_code());
+        for family in [&paper, &standard] {
+            let m = [&family[0], &family[1], &family[1], &family[0]];
+            let lanes = ModelLanes::gather(m.map(|m| m.consts()));
+            for env in [Environment::CALM, windy] {
+                let env = EnvLanes::splat(&env);
+                let mut states: [ShipState; 4] = std::array::from_fn(|i| {
+                    let rps = m[i].spec.approach.rps;
+                    ShipState {
+                        psi_rad: [0.0, 1.0e3, -2.5, 7.0e15][i],
+                        u_mps: [0.5, -0.2, 0.0, 1.0][i] * m[i].length_m().sqrt(),
+                        rps: rps * [1.0, -0.5, 0.0, 0.7][i],
+                        ..ShipState::default()
+                    }
+                });
+                for k in 0..800 {
+                    let c: [Controls; 4] = std::array::from_fn(|i| Controls {
+                        rudder_order_rad: f64::to_radians(
+                            [35.0, -20.0, 10.0, 0.0][(k / 100 + i) % 4],
+                        ),
+                        rps_order: m[i].spec.approach.rps
+                            * [1.0, -0.8, 0.3, 0.0][(k / 200 + i) % 4],
+                    });
+                    let mut c = ControlLanes::gather([&c[0], &c[1], &c[2], &c[3]]);
+                    if k == 500 {
+                        // One lane's order becomes NaN: its state goes non-finite.
+                        let mut o = *c.rps_order.as_array();
+                        o[2] = f64::NAN;
+                        c.rps_order = crate::simd::F::new(o);
+                    }
+                    let s = StateLanes::gather([&states[0], &states[1], &states[2], &states[3]]);
+                    let (a, fa) = rk4_lanes(&lanes, &s, &c, &env, DEFAULT_DT_S);
+                    let (b, fb) = rk4_lanes_portable(&lanes, &s, &c, &env, DEFAULT_DT_S);
+                    assert_eq!(fa.to_bits(), fb.to_bits(), "step {k}");
+                    for (i, state) in states.iter_mut().enumerate() {
+                        let (p, q) = (a.lane(i), b.lane(i));
+                        let bits = |s: &ShipState| {
+                            [
+                                s.x_m,
+                                s.y_m,
+                                s.psi_rad,
+                                s.u_mps,
+                                s.v_mps,
+                                s.r_radps,
+                                s.rudder_rad,
+                                s.rps,
+                            ]
+                            .map(f64::to_bits)
+                        };
+                        assert_eq!(bits(&p), bits(&q), "step {k} lane {i}");
+                        if fa.to_bits()[i] != 0 {
+                            *state = p;
+                        }
+                    }
+                }
+            }
+        }
+    }
 }

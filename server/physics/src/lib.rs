@@ -32,6 +32,8 @@ pub mod fleet;
 pub mod gust;
 pub mod integrator;
 pub mod kinematics;
+pub mod lane;
+mod lane_math;
 pub mod model;
 pub mod paper;
 pub mod propeller;

@@ -18,7 +18,7 @@
 //! internal rounding and therefore the last bits: recordings verify against the same
 //! kind of build.
 
-pub use wide::f64x4 as F;
+pub use super::lane::F;
 
 /// Lanes in a group.
 pub const LANES: usize = 4;

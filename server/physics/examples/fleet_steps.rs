@@ -1,0 +1,97 @@
+//! A fixed amount of fleet stepping, for instruction counts under callgrind (which are
+//! not disturbed by other load on the machine) and for `perf`.
+//!
+//! `cargo run --release -p wheelhouse-physics --example fleet_steps -- SHIP SHIPS STEPS [batched|scalar]`
+//! steps SHIPS ships of preset SHIP (a file of `config/ships`) in a steady 20° turn by
+//! STEPS RK4 steps on one thread, through the production fleet step or, with `scalar`,
+//! the scalar reference ship after ship. Divide the instruction count of
+//! `step_fleet`/`reference::rk4_step` (inclusive) by SHIPS × STEPS for instructions per
+//! ship-step.
+
+use std::hint::black_box;
+use std::sync::Arc;
+
+use wheelhouse_physics::equilibrium::steady_surge_speed;
+use wheelhouse_physics::reference;
+use wheelhouse_physics::{
+    step_fleet, Controls, Environment, Fleet, ShipModel, ShipState, DEFAULT_DT_S,
+};
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.len() < 3 {
+        eprintln!("usage: fleet_steps SHIP SHIPS STEPS [batched|scalar]");
+        std::process::exit(2);
+    }
+    let path = format!(
+        "{}/../../config/ships/{}.toml",
+        env!("CARGO_MANIFEST_DIR"),
+        args[0]
+    );
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        eprintln!("{path}: {e}");
+        std::process::exit(2)
+    });
+    let spec = toml::from_str(&text).expect("preset parses");
+    let model = Arc::new(ShipModel::new(spec).expect("preset is valid"));
+    let ships: usize = args[1].parse().expect("SHIPS: a count");
+    let steps: u32 = args[2].parse().expect("STEPS: a count");
+    let scalar = match args.get(3).map(String::as_str) {
+        None | Some("batched") => false,
+        Some("scalar") => true,
+        Some(other) => {
+            eprintln!("mode {other}: batched or scalar");
+            std::process::exit(2)
+        }
+    };
+    let rps = model.spec.approach.rps;
+    let u = steady_surge_speed(&model, rps);
+    let state = ShipState {
+        u_mps: 0.8 * u,
+        v_mps: -0.05 * u,
+        r_radps: 0.3 * u / model.length_m(),
+        rudder_rad: 20f64.to_radians(),
+        rps,
+        ..ShipState::default()
+    };
+    let controls = Controls {
+        rudder_order_rad: 20f64.to_radians(),
+        rps_order: rps,
+    };
+    let mut fleet = Fleet::default();
+    for _ in 0..ships {
+        fleet.push(model.clone(), state, controls);
+    }
+    let env = Environment::CALM;
+    let t0 = std::time::Instant::now();
+    if scalar {
+        for _ in 0..steps {
+            for i in 0..fleet.len() {
+                fleet.states[i] = reference::rk4_step(
+                    &fleet.models[i],
+                    &fleet.states[i],
+                    &fleet.controls[i],
+                    &env,
+                    DEFAULT_DT_S,
+                )
+                .expect("finite");
+            }
+        }
+    } else {
+        for _ in 0..steps {
+            step_fleet(&mut fleet, &env, DEFAULT_DT_S, 1, 1);
+        }
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    black_box(&fleet.states);
+    let s = &fleet.states[0];
+    println!(
+        "{} {} ships x {steps} steps: {:.1} ns per ship-step; ship 0 at x={:?} y={:?} psi={:?}",
+        if scalar { "scalar" } else { "batched" },
+        ships,
+        wall * 1e9 / (ships as f64 * f64::from(steps)),
+        s.x_m,
+        s.y_m,
+        s.psi_rad
+    );
+}

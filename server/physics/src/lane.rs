@@ -1,0 +1,326 @@
+//! The lane type of the batched physics: four `f64` lanes, one ship each, written as
+//! plain lane-by-lane Rust so that the compiler picks the vector instructions.
+//!
+//! Why our own type rather than `wide::f64x4`: `wide` chooses its instructions when the
+//! crate is compiled (SSE2 pairs on the default x86-64 target), so a portable binary could
+//! never use the 256-bit registers every current x86-64 CPU has. Here every operation is
+//! an `#[inline(always)]` function over `[f64; 4]`; [`crate::batch_step`] compiles the
+//! whole RK4 step twice, once for the baseline target and once inside a function with
+//! AVX2 enabled, and picks one at run time. Both copies are the same IEEE-754 operations
+//! in the same order (add, subtract, multiply, divide, square root, compare, bitwise
+//! select; FMA is a separate CPU feature that stays off, and Rust never contracts
+//! `a * b + c`), so they give the same bits: which copy runs changes the time, never a
+//! result.
+//!
+//! Masks are lanes whose bits are all ones (true) or all zeros (false), as comparisons
+//! return them; `&`, `|` and `!` combine them and [`F::select`] blends by them.
+
+use std::ops::{Add, BitAnd, BitAndAssign, BitOr, BitXor, Div, Mul, Neg, Not, Sub};
+
+/// Four `f64` lanes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(32))]
+pub struct F([f64; 4]);
+
+/// Builds an `F` from an expression of the lane index.
+macro_rules! lanes {
+    (|$i:ident| $e:expr) => {{
+        $crate::lane::F::new([
+            {
+                let $i = 0;
+                $e
+            },
+            {
+                let $i = 1;
+                $e
+            },
+            {
+                let $i = 2;
+                $e
+            },
+            {
+                let $i = 3;
+                $e
+            },
+        ])
+    }};
+}
+pub(crate) use lanes;
+
+const TRUE_BITS: u64 = u64::MAX;
+
+#[inline(always)]
+fn mask(b: bool) -> f64 {
+    f64::from_bits(if b { TRUE_BITS } else { 0 })
+}
+
+impl F {
+    pub const ZERO: F = F([0.0; 4]);
+    pub const ONE: F = F([1.0; 4]);
+
+    #[inline(always)]
+    pub const fn new(v: [f64; 4]) -> Self {
+        F(v)
+    }
+
+    #[inline(always)]
+    pub const fn splat(x: f64) -> Self {
+        F([x; 4])
+    }
+
+    #[inline(always)]
+    pub fn as_array(&self) -> &[f64; 4] {
+        &self.0
+    }
+
+    /// The lanes' bits.
+    #[inline(always)]
+    pub fn to_bits(self) -> [u64; 4] {
+        self.0.map(f64::to_bits)
+    }
+
+    #[inline(always)]
+    pub fn from_bits(b: [u64; 4]) -> Self {
+        F(b.map(f64::from_bits))
+    }
+
+    /// Clears the sign bit.
+    #[inline(always)]
+    pub fn abs(self) -> Self {
+        lanes!(|i| f64::from_bits(self.0[i].to_bits() & !(1u64 << 63)))
+    }
+
+    /// IEEE-754 square root, correctly rounded.
+    #[inline(always)]
+    pub fn sqrt(self) -> Self {
+        lanes!(|i| self.0[i].sqrt())
+    }
+
+    #[inline(always)]
+    pub fn simd_eq(self, o: Self) -> Self {
+        lanes!(|i| mask(self.0[i] == o.0[i]))
+    }
+
+    /// True where unordered too (NaN), as `!=`.
+    #[inline(always)]
+    pub fn simd_ne(self, o: Self) -> Self {
+        lanes!(|i| mask(self.0[i] != o.0[i]))
+    }
+
+    #[inline(always)]
+    pub fn simd_lt(self, o: Self) -> Self {
+        lanes!(|i| mask(self.0[i] < o.0[i]))
+    }
+
+    #[inline(always)]
+    pub fn simd_le(self, o: Self) -> Self {
+        lanes!(|i| mask(self.0[i] <= o.0[i]))
+    }
+
+    #[inline(always)]
+    pub fn simd_gt(self, o: Self) -> Self {
+        lanes!(|i| mask(self.0[i] > o.0[i]))
+    }
+
+    #[inline(always)]
+    pub fn simd_ge(self, o: Self) -> Self {
+        lanes!(|i| mask(self.0[i] >= o.0[i]))
+    }
+
+    /// `self` is a mask: `if_true` where it is set, `if_false` elsewhere.
+    #[inline(always)]
+    pub fn select(self, if_true: Self, if_false: Self) -> Self {
+        lanes!(|i| {
+            let m = self.0[i].to_bits();
+            f64::from_bits((m & if_true.0[i].to_bits()) | (!m & if_false.0[i].to_bits()))
+        })
+    }
+
+    /// A mask: the lane is neither infinite nor NaN.
+    #[inline(always)]
+    #[allow(clippy::eq_op)]
+    pub fn is_finite(self) -> Self {
+        // x − x is +0 for every finite x and NaN for ±∞ and NaN: two float operations
+        // where the bit test would need integer lanes.
+        (self - self).simd_eq(F::ZERO)
+    }
+
+    /// A mask: the lane is ±∞.
+    #[inline(always)]
+    pub fn is_inf(self) -> Self {
+        self.abs().simd_eq(F::splat(f64::INFINITY))
+    }
+
+    /// A mask: the lane is NaN.
+    #[inline(always)]
+    pub fn is_nan(self) -> Self {
+        self.simd_ne(self)
+    }
+
+    /// A mask: the sign bit is set (−0.0 and negative NaNs included).
+    #[inline(always)]
+    pub fn is_sign_negative(self) -> Self {
+        lanes!(|i| mask(self.0[i].to_bits() >> 63 == 1))
+    }
+
+    /// Bit `i` is the sign bit of lane `i` (of a mask: whether it is set).
+    #[inline(always)]
+    pub fn to_bitmask(self) -> u32 {
+        let b = self.to_bits();
+        ((b[0] >> 63) | (b[1] >> 63) << 1 | (b[2] >> 63) << 2 | (b[3] >> 63) << 3) as u32
+    }
+
+    /// Whether any lane of a mask is set (its sign bit; an OR reduction, cheaper than
+    /// assembling the bitmask).
+    #[inline(always)]
+    pub fn any(self) -> bool {
+        let b = self.to_bits();
+        (b[0] | b[1] | b[2] | b[3]) >> 63 != 0
+    }
+
+    /// Whether every lane of a mask is set.
+    #[inline(always)]
+    pub fn all(self) -> bool {
+        let b = self.to_bits();
+        (b[0] & b[1] & b[2] & b[3]) >> 63 != 0
+    }
+
+    /// Round half to even, for |x| ≤ 2⁵² by adding and removing 2⁵² (the current rounding
+    /// mode is the default, to nearest) with x's sign kept (−0.4 gives −0.0); larger
+    /// values are integers already and NaN stays itself, as in `wide`.
+    #[inline(always)]
+    pub fn round_ties_even(self) -> Self {
+        let magic = F::splat(4503599627370496.0); // 2⁵²
+        let sign = self & F::splat(-0.0);
+        let m = magic | sign;
+        let r = ((self + m) - m).abs() | sign;
+        self.abs().simd_le(magic).select(r, self)
+    }
+
+    /// `self ^ (sign & −0.0)`: flips the sign where `sign`'s sign bit is set.
+    #[inline(always)]
+    pub fn flip_signs(self, sign: Self) -> Self {
+        self ^ (sign & F::splat(-0.0))
+    }
+}
+
+macro_rules! binary {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for F {
+            type Output = F;
+            #[inline(always)]
+            fn $f(self, o: F) -> F {
+                lanes!(|i| self.0[i] $op o.0[i])
+            }
+        }
+    };
+}
+binary!(Add, add, +);
+binary!(Sub, sub, -);
+binary!(Mul, mul, *);
+binary!(Div, div, /);
+
+macro_rules! bitwise {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for F {
+            type Output = F;
+            #[inline(always)]
+            fn $f(self, o: F) -> F {
+                lanes!(|i| f64::from_bits(self.0[i].to_bits() $op o.0[i].to_bits()))
+            }
+        }
+    };
+}
+bitwise!(BitAnd, bitand, &);
+bitwise!(BitOr, bitor, |);
+bitwise!(BitXor, bitxor, ^);
+
+impl BitAndAssign for F {
+    #[inline(always)]
+    fn bitand_assign(&mut self, o: F) {
+        *self = *self & o;
+    }
+}
+
+impl Not for F {
+    type Output = F;
+    #[inline(always)]
+    fn not(self) -> F {
+        lanes!(|i| f64::from_bits(!self.0[i].to_bits()))
+    }
+}
+
+impl Neg for F {
+    type Output = F;
+    /// Flips the sign bit, as IEEE negation does (`wide` too): −(+0.0) is −0.0.
+    #[inline(always)]
+    fn neg(self) -> F {
+        lanes!(|i| -self.0[i])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::F;
+    use wide::f64x4 as W;
+
+    fn w(x: F) -> W {
+        W::new(*x.as_array())
+    }
+
+    fn same(a: F, b: W) -> bool {
+        a.to_bits() == b.to_array().map(f64::to_bits)
+    }
+
+    const SAMPLES: [f64; 14] = [
+        0.0,
+        -0.0,
+        1.0,
+        -2.5,
+        0.5,
+        1.5,
+        2.5,
+        -3.5,
+        1e300,
+        -1e-310,
+        4503599627370497.0,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NAN,
+    ];
+
+    #[test]
+    fn every_operation_gives_the_bits_wide_gives() {
+        for a in SAMPLES.chunks(2) {
+            for b in SAMPLES.chunks(2) {
+                let x = F::new([a[0], a[1], b[0], b[1]]);
+                let y = F::new([b[1], a[0], a[1], b[0]]);
+                let (p, q) = (w(x), w(y));
+                assert!(same(x + y, p + q));
+                assert!(same(x - y, p - q));
+                assert!(same(x * y, p * q));
+                assert!(same(x / y, p / q));
+                assert!(same(-x, -p));
+                assert!(same(x.abs(), p.abs()));
+                assert!(same(x.sqrt(), p.sqrt()));
+                assert!(same(x.simd_eq(y), p.simd_eq(q)));
+                assert!(same(x.simd_ne(y), p.simd_ne(q)));
+                assert!(same(x.simd_lt(y), p.simd_lt(q)));
+                assert!(same(x.simd_le(y), p.simd_le(q)));
+                assert!(same(x.simd_gt(y), p.simd_gt(q)));
+                assert!(same(x.simd_ge(y), p.simd_ge(q)));
+                assert!(same(x.is_finite(), p.is_finite()));
+                assert!(same(x.is_nan(), p.is_nan()));
+                assert!(same(x.is_inf(), p.is_inf()));
+                assert!(same(x.is_sign_negative(), p.is_sign_negative()));
+                assert!(same(x.flip_signs(y), p.flip_signs(q)));
+                assert!(same(x.round_ties_even(), p.round_ties_even()));
+                let m = x.simd_lt(y);
+                assert!(same(m.select(x, y), p.simd_lt(q).select(p, q)));
+                assert_eq!(m.to_bitmask(), p.simd_lt(q).to_bitmask());
+                assert_eq!(m.any(), p.simd_lt(q).any());
+                assert_eq!(m.all(), p.simd_lt(q).all());
+            }
+        }
+    }
+}
