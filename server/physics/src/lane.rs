@@ -127,12 +127,14 @@ impl F {
         lanes!(|i| mask(self.0[i] >= o.0[i]))
     }
 
-    /// `self` is a mask: `if_true` where it is set, `if_false` elsewhere.
+    /// `self` is a mask: `if_true` where it is set, `if_false` elsewhere. Read by the
+    /// sign bit (all a mask's bits are equal), which compiles to one blend instruction.
     #[inline(always)]
     pub fn select(self, if_true: Self, if_false: Self) -> Self {
-        lanes!(|i| {
-            let m = self.0[i].to_bits();
-            f64::from_bits((m & if_true.0[i].to_bits()) | (!m & if_false.0[i].to_bits()))
+        lanes!(|i| if (self.0[i].to_bits() as i64) < 0 {
+            if_true.0[i]
+        } else {
+            if_false.0[i]
         })
     }
 
