@@ -1,16 +1,19 @@
 //! A fixed amount of fleet stepping, for instruction counts under callgrind (which are
 //! not disturbed by other load on the machine) and for `perf`.
 //!
-//! `cargo run --release -p wheelhouse-physics --example fleet_steps -- SHIP SHIPS STEPS [batched|scalar]`
+//! `cargo run --release -p wheelhouse-physics --example fleet_steps -- SHIP SHIPS STEPS [batched|scalar|portable]`
 //! steps SHIPS ships of preset SHIP (a file of `config/ships`) in a steady 20° turn by
 //! STEPS RK4 steps on one thread, through the production fleet step or, with `scalar`,
-//! the scalar reference ship after ship. Divide the instruction count of
+//! the scalar reference ship after ship, or, with `portable`, the portable copy of the
+//! lane step (what a CPU without AVX2 runs) four ships at a time. Divide the instruction count of
 //! `step_fleet`/`reference::rk4_step` (inclusive) by SHIPS × STEPS for instructions per
 //! ship-step.
 
 use std::hint::black_box;
 use std::sync::Arc;
 
+use wheelhouse_physics::batch::EnvLanes;
+use wheelhouse_physics::batch_step::{rk4_lanes_portable, ControlLanes, StateLanes};
 use wheelhouse_physics::equilibrium::steady_surge_speed;
 use wheelhouse_physics::reference;
 use wheelhouse_physics::{
@@ -36,14 +39,11 @@ fn main() {
     let model = Arc::new(ShipModel::new(spec).expect("preset is valid"));
     let ships: usize = args[1].parse().expect("SHIPS: a count");
     let steps: u32 = args[2].parse().expect("STEPS: a count");
-    let scalar = match args.get(3).map(String::as_str) {
-        None | Some("batched") => false,
-        Some("scalar") => true,
-        Some(other) => {
-            eprintln!("mode {other}: batched or scalar");
-            std::process::exit(2)
-        }
-    };
+    let mode = args.get(3).map_or("batched", String::as_str);
+    if !["batched", "scalar", "portable"].contains(&mode) {
+        eprintln!("mode {mode}: batched, scalar or portable");
+        std::process::exit(2)
+    }
     let rps = model.spec.approach.rps;
     let u = steady_surge_speed(&model, rps);
     let state = ShipState {
@@ -63,8 +63,22 @@ fn main() {
         fleet.push(model.clone(), state, controls);
     }
     let env = Environment::CALM;
+    let cpu0 = thread_cpu_ns();
     let t0 = std::time::Instant::now();
-    if scalar {
+    if mode == "portable" {
+        let env_l = EnvLanes::splat(&env);
+        for _ in 0..steps {
+            for g in (0..ships).step_by(4) {
+                let idx: [usize; 4] = std::array::from_fn(|j| (g + j).min(ships - 1));
+                let s = StateLanes::gather(idx.map(|i| &fleet.states[i]));
+                let c = ControlLanes::gather(idx.map(|i| &fleet.controls[i]));
+                let (next, _) = rk4_lanes_portable(model.lanes(), &s, &c, &env_l, DEFAULT_DT_S);
+                for (j, &i) in idx.iter().enumerate() {
+                    fleet.states[i] = next.lane(j);
+                }
+            }
+        }
+    } else if mode == "scalar" {
         for _ in 0..steps {
             for i in 0..fleet.len() {
                 fleet.states[i] = reference::rk4_step(
@@ -83,15 +97,25 @@ fn main() {
         }
     }
     let wall = t0.elapsed().as_secs_f64();
+    let cpu = thread_cpu_ns().zip(cpu0).map(|(b, a)| b - a);
     black_box(&fleet.states);
     let s = &fleet.states[0];
+    let ship_steps = ships as f64 * f64::from(steps);
     println!(
-        "{} {} ships x {steps} steps: {:.1} ns per ship-step; ship 0 at x={:?} y={:?} psi={:?}",
-        if scalar { "scalar" } else { "batched" },
+        "{} {} ships x {steps} steps: {:.1} ns per ship-step (wall), {} ns on the CPU; ship 0 at x={:?} y={:?} psi={:?}",
+        mode,
         ships,
-        wall * 1e9 / (ships as f64 * f64::from(steps)),
+        wall * 1e9 / ship_steps,
+        cpu.map_or("?".into(), |c| format!("{:.1}", c as f64 / ship_steps)),
         s.x_m,
         s.y_m,
         s.psi_rad
     );
+}
+
+/// This thread's time on a CPU, ns (Linux schedstat): on a loaded machine the wall time
+/// counts the waits for a core, this does not.
+fn thread_cpu_ns() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
 }

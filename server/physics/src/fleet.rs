@@ -72,7 +72,7 @@ pub struct StepStats {
 }
 
 /// Below this many ships a second thread costs more than it saves.
-const SHIPS_PER_THREAD_MIN: usize = 512;
+pub const SHIPS_PER_THREAD_MIN: usize = 512;
 
 /// Advances every ship of `fleet` by `steps` RK4 steps of `dt` seconds in one uniform
 /// environment.
@@ -124,6 +124,12 @@ impl Sampler<'_> {
     }
 }
 
+/// How many threads a step of `ships` ships asked to use `threads` actually uses: at
+/// least one, and no more than one per [`SHIPS_PER_THREAD_MIN`] ships.
+pub fn threads_used(ships: usize, threads: usize) -> usize {
+    threads.clamp(1, (ships / SHIPS_PER_THREAD_MIN).max(1))
+}
+
 fn step_with(
     fleet: &mut Fleet,
     env: &Sampler<'_>,
@@ -132,7 +138,7 @@ fn step_with(
     threads: usize,
 ) -> StepStats {
     let n = fleet.len();
-    let threads = threads.clamp(1, (n / SHIPS_PER_THREAD_MIN).max(1));
+    let threads = threads_used(n, threads);
     let Fleet {
         models,
         states,

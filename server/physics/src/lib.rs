@@ -8,12 +8,14 @@
 //!
 //! Determinism is bit-for-bit for a given build target: every ship is integrated by one
 //! implementation, the batched lane code of [`batch`] and [`batch_step`] (four ships per
-//! `wide::f64x4`, a lone ship in all four lanes), whose lanes never mix, so a ship's
+//! [`lane::F`], a lone ship in all four lanes), whose lanes never mix, so a ship's
 //! trajectory is the same bits alone, in any lane, at any fleet index and on any thread
-//! count. Transcendental functions are `wide`'s polynomials (not the platform's libm,
-//! which glibc switches between FMA and non-FMA code at run time), and Rust never
-//! contracts `a * b + c` into a fused multiply-add on its own; on the default x86-64
-//! target (no FMA) every x86-64 CPU gives the same bits (see [`simd`]). The scalar
+//! count. Transcendental functions are `wide`'s polynomials, ported operation for
+//! operation ([`lane_math`]; not the platform's libm, which glibc switches between FMA
+//! and non-FMA code at run time), and Rust never contracts `a * b + c` into a fused
+//! multiply-add on its own. The step is compiled twice, for the baseline target and with
+//! AVX2 (no FMA), and picked at run time: both are the same IEEE operations, so every
+//! x86-64 CPU gives the same bits (see [`lane`] and [`simd`]). The scalar
 //! formulation ([`reference`], the `scalar_*` methods of [`ShipModel`]) is kept as the
 //! tests' oracle and the benchmark's baseline.
 //!
@@ -33,7 +35,7 @@ pub mod gust;
 pub mod integrator;
 pub mod kinematics;
 pub mod lane;
-mod lane_math;
+pub mod lane_math;
 pub mod model;
 pub mod paper;
 pub mod propeller;
@@ -45,7 +47,7 @@ pub mod state;
 pub mod wind;
 
 pub use environment::{EnvironmentField, EnvironmentSpec};
-pub use fleet::{step_fleet, step_fleet_in, Fleet, StepStats};
+pub use fleet::{step_fleet, step_fleet_in, threads_used, Fleet, StepStats};
 pub use integrator::{rk4_step, StepError};
 pub use model::ShipModel;
 pub use spec::{Family, ShipSpec, SpecError};

@@ -112,8 +112,9 @@ impl ShipModel {
         &self.consts
     }
 
-    /// The same broadcast to four lanes.
-    pub(crate) fn lanes(&self) -> &ModelLanes {
+    /// The same broadcast to four lanes (public for the benchmarks, which drive the
+    /// lane step directly).
+    pub fn lanes(&self) -> &ModelLanes {
         &self.lanes
     }
 

@@ -1,22 +1,21 @@
 //! The lane type of the batched physics and the branch-free forms of the scalar helpers.
 //!
-//! Every ship is integrated in a lane of a [`F`] (`wide::f64x4`, four `f64` lanes). Lanes
-//! never mix: every operation here is lane-wise (add, multiply, divide, square root,
-//! compare, select, and `wide`'s polynomial `atan2`, `exp`, `sin_cos`, which are built from
-//! lane-wise operations only), so a lane's result depends on that lane's inputs alone,
-//! whatever the other three lanes hold. That is what makes a ship's trajectory the same
-//! bits alone, in any lane, at any fleet index and on any thread count.
+//! Every ship is integrated in a lane of a [`F`] ([`crate::lane`], four `f64` lanes).
+//! Lanes never mix: every operation here is lane-wise (add, multiply, divide, square root,
+//! compare, select, and the polynomial `atan2`, `exp`, `sin_cos` of [`crate::lane_math`],
+//! which are built from lane-wise operations only), so a lane's result depends on that
+//! lane's inputs alone, whatever the other three lanes hold. That is what makes a ship's
+//! trajectory the same bits alone, in any lane, at any fleet index and on any thread
+//! count.
 //!
 //! A branch of the scalar formulation becomes a [`sel`] between both arms, each computed
 //! for every lane; an arm that is costly and rarely taken is computed only when some lane
 //! needs it (`mask.any()`), which changes the time but never the selected lane's value.
 //!
-//! Rounding: `a * b + c` is written as two operations and `wide`'s `mul_add` is never
-//! called here; on the default x86-64 target (no FMA) `wide`'s own polynomials round
-//! each step too, so builds for any x86-64 CPU give the same bits. Building with
-//! `-C target-feature=+fma` (or `target-cpu=native` on an FMA machine) changes `wide`'s
-//! internal rounding and therefore the last bits: recordings verify against the same
-//! kind of build.
+//! Rounding: `a * b + c` is always two operations, each rounded (no `mul_add` anywhere,
+//! the polynomials included, and Rust never contracts on its own), so neither the
+//! run-time choice between the portable and the AVX2 copy of the step nor building with
+//! `-C target-feature=+fma` / `target-cpu=native` changes a bit.
 
 pub use super::lane::F;
 

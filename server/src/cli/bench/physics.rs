@@ -5,7 +5,16 @@
 //! session at 20 steps per second makes them, so thread start-up per call is counted.
 //! `ns_per_ship_step` is thread-time: wall time × threads ÷ ship-steps, so
 //! `ns_per_ship_step × ship_steps_per_s = 1e9 × threads`; `cpu_ns_per_ship_step` is the
-//! process CPU time actually used, which shows whether every thread was busy.
+//! process CPU time actually used, which shows whether every thread was busy (on a
+//! shared machine it is also the figure least disturbed by other load). `threads_used`
+//! is what the fleet step really ran: it takes one thread per 512 ships at most.
+//! `lane_code` names the copy of the step this CPU runs (`avx2` or `portable`, the same
+//! bits either way).
+//!
+//! With `--reference`, the same fleet is then stepped as many times by the scalar
+//! reference integrator, ship after ship on one thread, and the figures of both come
+//! from the same run: `reference_ns_per_ship_step`, `reference_cpu_ns_per_ship_step`
+//! and `speedup_vs_reference` (reference ÷ batched CPU time per ship-step).
 
 use std::time::Instant;
 
@@ -13,8 +22,11 @@ use anyhow::bail;
 use serde_json::json;
 
 use super::measure::{cpu_seconds, print, r3};
+use crate::physics::batch_step::lane_code;
 use crate::physics::equilibrium::steady_surge_speed;
-use crate::physics::{step_fleet, Controls, Environment, Fleet, ShipState, DEFAULT_DT_S};
+use crate::physics::{
+    reference, step_fleet, threads_used, Controls, Environment, Fleet, ShipState, DEFAULT_DT_S,
+};
 use crate::ships::ShipRegistry;
 
 #[derive(Debug, Clone, clap::Args)]
@@ -34,6 +46,9 @@ pub struct PhysicsArgs {
     /// One JSON object instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// Also time the scalar reference integrator on the same fleet (one thread).
+    #[arg(long)]
+    pub reference: bool,
 }
 
 pub fn run(args: PhysicsArgs) -> anyhow::Result<()> {
@@ -86,16 +101,51 @@ pub fn run(args: PhysicsArgs) -> anyhow::Result<()> {
     std::hint::black_box(&fleet.states);
     let ship_steps = args.ships as f64 * f64::from(args.steps);
     let rate = ship_steps / wall;
-    let out = json!({
+    let cpu_ns = cpu * 1e9 / ship_steps;
+    let mut out = json!({
         "ship": model.id(),
         "ships": args.ships,
         "steps": args.steps,
         "threads": threads,
+        "threads_used": threads_used(args.ships, threads),
+        "lane_code": lane_code(),
         "ship_steps_per_s": r3(rate),
         "ns_per_ship_step": r3(wall * threads as f64 * 1e9 / ship_steps),
-        "cpu_ns_per_ship_step": r3(cpu * 1e9 / ship_steps),
+        "cpu_ns_per_ship_step": r3(cpu_ns),
         "wall_s": wall,
     });
+    if args.reference {
+        let (ref_wall, ref_cpu) = time_reference(&mut fleet, &env, args.steps)?;
+        let ref_cpu_ns = ref_cpu * 1e9 / ship_steps;
+        out["reference_ns_per_ship_step"] = json!(r3(ref_wall * 1e9 / ship_steps));
+        out["reference_cpu_ns_per_ship_step"] = json!(r3(ref_cpu_ns));
+        out["speedup_vs_reference"] = json!(r3(ref_cpu_ns / cpu_ns));
+    }
     print(&out, args.json);
     Ok(())
+}
+
+/// Wall and CPU seconds of `steps` steps of every ship of `fleet` by the scalar
+/// reference integrator, ship after ship on this thread.
+fn time_reference(fleet: &mut Fleet, env: &Environment, steps: u32) -> anyhow::Result<(f64, f64)> {
+    let cpu0 = cpu_seconds()?;
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        for i in 0..fleet.len() {
+            match reference::rk4_step(
+                &fleet.models[i],
+                &fleet.states[i],
+                &fleet.controls[i],
+                env,
+                DEFAULT_DT_S,
+            ) {
+                Ok(next) => fleet.states[i] = next,
+                Err(_) => bail!("ship {i} froze in the reference integrator"),
+            }
+        }
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let cpu = cpu_seconds()? - cpu0;
+    std::hint::black_box(&fleet.states);
+    Ok((wall, cpu))
 }
