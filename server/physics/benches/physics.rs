@@ -4,7 +4,8 @@
 //! on one and two threads, against the scalar integrator ship after ship.
 //!
 //! Run with `cargo bench -p wheelhouse-physics`. Figures are per ship-step; compare ratios
-//! and medians, the build machines are shared and noisy.
+//! and medians, the build machines are shared and noisy. The lane code this CPU runs
+//! (`avx2` or `portable`, see `batch_step::lane_code`) is printed first.
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -66,6 +67,7 @@ fn turning_state(m: &ShipModel) -> (ShipState, Controls) {
 }
 
 fn single_step(c: &mut Criterion) {
+    eprintln!("lane code: {}", wheelhouse_physics::batch_step::lane_code());
     let mut group = c.benchmark_group("rk4_step");
     group.throughput(Throughput::Elements(1));
     group.measurement_time(Duration::from_secs(3));

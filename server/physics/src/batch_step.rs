@@ -305,7 +305,8 @@ mod tests {
 
     /// Both copies of the step, four different ships in the lanes (one family per group),
     /// through hard-over turns, engine changes, astern, wind and current, and lanes that
-    /// blow up or carry headings far beyond a turn: the same bits every step.
+    /// blow up or carry headings far beyond a turn: the same finite-lane mask and the
+    /// same bits in every finite lane, every step.
     #[test]
     fn the_dispatched_step_and_the_portable_step_give_the_same_bits() {
         let paper = [
@@ -356,6 +357,9 @@ mod tests {
                     let (a, fa) = rk4_lanes(&lanes, &s, &c, &env, DEFAULT_DT_S);
                     let (b, fb) = rk4_lanes_portable(&lanes, &s, &c, &env, DEFAULT_DT_S);
                     assert_eq!(fa.to_bits(), fb.to_bits(), "step {k}");
+                    if k == 500 {
+                        assert_eq!(fa.to_bitmask(), 0b1011, "the NaN order blows lane 2 up");
+                    }
                     for (i, state) in states.iter_mut().enumerate() {
                         let (p, q) = (a.lane(i), b.lane(i));
                         let bits = |s: &ShipState| {
@@ -371,8 +375,12 @@ mod tests {
                             ]
                             .map(f64::to_bits)
                         };
-                        assert_eq!(bits(&p), bits(&q), "step {k} lane {i}");
+                        // A non-finite lane is refused by every caller, so only the
+                        // mask must agree there: the sign and payload of a NaN may differ
+                        // (x86 passes an operand's NaN on, and the two copies may order
+                        // a commutative operation's operands differently).
                         if fa.to_bits()[i] != 0 {
+                            assert_eq!(bits(&p), bits(&q), "step {k} lane {i}");
                             *state = p;
                         }
                     }

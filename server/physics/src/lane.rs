@@ -12,6 +12,12 @@
 //! `a * b + c`), so they give the same bits: which copy runs changes the time, never a
 //! result.
 //!
+//! One exception, invisible outside: the sign and payload of a NaN may differ between
+//! the copies (x86 passes an operand's NaN on, and the compiler may order the operands
+//! of a commutative operation differently in each). No finite value depends on them
+//! (comparisons treat every NaN alike) and a step whose result is not finite is refused
+//! by every caller, so no state that leaves the physics ever carries one.
+//!
 //! Masks are lanes whose bits are all ones (true) or all zeros (false), as comparisons
 //! return them; `&`, `|` and `!` combine them and [`F::select`] blends by them.
 
