@@ -13,8 +13,10 @@
 //!
 //! With `--reference`, the same fleet is then stepped as many times by the scalar
 //! reference integrator, ship after ship on one thread, and the figures of both come
-//! from the same run: `reference_ns_per_ship_step`, `reference_cpu_ns_per_ship_step`
-//! and `speedup_vs_reference` (reference ÷ batched CPU time per ship-step).
+//! from the same run: `reference_ns_per_ship_step` (wall, one thread),
+//! `reference_cpu_ns_per_ship_step` and `speedup_vs_reference` (reference ÷ batched
+//! thread-time per ship-step, both from wall time: the CPU times come from 10 ms ticks
+//! and are only meaningful for runs of a second or more).
 
 use std::time::Instant;
 
@@ -102,6 +104,7 @@ pub fn run(args: PhysicsArgs) -> anyhow::Result<()> {
     let ship_steps = args.ships as f64 * f64::from(args.steps);
     let rate = ship_steps / wall;
     let cpu_ns = cpu * 1e9 / ship_steps;
+    let ns = wall * threads as f64 * 1e9 / ship_steps;
     let mut out = json!({
         "ship": model.id(),
         "ships": args.ships,
@@ -110,16 +113,16 @@ pub fn run(args: PhysicsArgs) -> anyhow::Result<()> {
         "threads_used": threads_used(args.ships, threads),
         "lane_code": lane_code(),
         "ship_steps_per_s": r3(rate),
-        "ns_per_ship_step": r3(wall * threads as f64 * 1e9 / ship_steps),
+        "ns_per_ship_step": r3(ns),
         "cpu_ns_per_ship_step": r3(cpu_ns),
         "wall_s": wall,
     });
     if args.reference {
         let (ref_wall, ref_cpu) = time_reference(&mut fleet, &env, args.steps)?;
-        let ref_cpu_ns = ref_cpu * 1e9 / ship_steps;
-        out["reference_ns_per_ship_step"] = json!(r3(ref_wall * 1e9 / ship_steps));
-        out["reference_cpu_ns_per_ship_step"] = json!(r3(ref_cpu_ns));
-        out["speedup_vs_reference"] = json!(r3(ref_cpu_ns / cpu_ns));
+        let ref_ns = ref_wall * 1e9 / ship_steps;
+        out["reference_ns_per_ship_step"] = json!(r3(ref_ns));
+        out["reference_cpu_ns_per_ship_step"] = json!(r3(ref_cpu * 1e9 / ship_steps));
+        out["speedup_vs_reference"] = json!(r3(ref_ns / ns));
     }
     print(&out, args.json);
     Ok(())
