@@ -8,7 +8,9 @@ use std::time::Duration;
 
 use client_proto::{ErrorBody, ShipState};
 use zenoh::bytes::Encoding;
+use zenoh::handlers::FifoChannel;
 use zenoh::query::{ConsolidationMode, QueryTarget};
+use zenoh::sample::Locality;
 use zenoh::Session;
 
 use super::directory::Directory;
@@ -19,6 +21,10 @@ use crate::sim::messages::ApiError;
 
 /// How long a state query waits for the other processes' answers.
 const STATE_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// Replies a state query buffers while the HTTP handler drains them (the others' answers
+/// arrive as fast as the network brings them; a full channel only slows that down).
+const REPLY_CHANNEL: usize = 4096;
 
 #[derive(Clone)]
 pub struct Forwarder {
@@ -61,6 +67,7 @@ impl RemoteShips for Forwarder {
         Box::pin(async move {
             let mut get = session
                 .get(&key)
+                .allowed_destination(Locality::Remote)
                 .payload(body)
                 .encoding(Encoding::APPLICATION_JSON)
                 .target(QueryTarget::All)
@@ -106,8 +113,13 @@ impl Forwarder {
         let session = self.session.clone();
         let directory = self.directory.clone();
         Box::pin(async move {
+            // Only the others' answers: this process's own queryable would answer inside
+            // the call, before anyone drains the channel, and a fleet of more states than
+            // the channel holds would block it.
             let mut get = session
                 .get(&key)
+                .allowed_destination(Locality::Remote)
+                .with(FifoChannel::new(REPLY_CHANNEL))
                 .target(QueryTarget::All)
                 .consolidation(ConsolidationMode::None)
                 .timeout(STATE_TIMEOUT);
