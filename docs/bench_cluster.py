@@ -8,7 +8,7 @@ that owns the ship (direct) and to the other one (forwarded over Zenoh), as seen
 client (request to 202). Every state is recorded. Prints one JSON object.
 
     python3 docs/bench_cluster.py [--binary target/release/wheelhouse] [--ships 1000]
-        [--hz 10] [--seconds 10] [--orders 100]
+        [--hz 10] [--seconds 10] [--orders 50]
 
 Bounded: every process is stopped at the end, and each wait gives up after a minute.
 """
@@ -126,7 +126,8 @@ def latencies(server, ship, orders):
         status = server.post(f"/ships/{ship}/helm", {"rudder_deg": (i % 20) - 10})
         times.append((time.perf_counter() - t) * 1e3)
         assert status == 202, status
-        time.sleep(0.01)
+        # Under the default [limits] orders_per_s (20) of the ship's Zenoh sender bucket.
+        time.sleep(0.06)
     times.sort()
     return {"p50_ms": round(statistics.median(times), 3),
             "p99_ms": round(times[min(len(times) - 1, int(len(times) * 0.99))], 3)}
@@ -138,7 +139,7 @@ def main():
     p.add_argument("--ships", type=int, default=1000, help="ships per process")
     p.add_argument("--hz", type=float, default=10.0)
     p.add_argument("--seconds", type=float, default=10.0)
-    p.add_argument("--orders", type=int, default=100)
+    p.add_argument("--orders", type=int, default=50)
     args = p.parse_args()
     work = tempfile.mkdtemp(prefix="wheelhouse-bench-cluster-")
     servers = []
