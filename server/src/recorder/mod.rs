@@ -66,6 +66,12 @@ pub struct RecorderSettings {
     pub flush_interval_s: f64,
     /// Ships beyond this many are recorded on the fleet channels instead of their own.
     pub per_ship_channel_limit: usize,
+    /// Write MCAP message indexes after each chunk. Off by default: the MCAP writer keeps
+    /// every chunk's index in memory until the file's summary, and with per-ship channels
+    /// that index has an entry per channel per chunk, so memory grew by about 27 bytes per
+    /// state recorded (2 000 ships: 0.5 MB/s, 2 GB an hour). Readers (Foxglove, ours) do
+    /// not need them: the chunk indexes are still written.
+    pub message_indexes: bool,
 }
 
 impl Default for RecorderSettings {
@@ -77,6 +83,7 @@ impl Default for RecorderSettings {
             chunk_size_bytes: 1 << 20,
             flush_interval_s: 1.0,
             per_ship_channel_limit: 1000,
+            message_indexes: false,
         }
     }
 }

@@ -400,6 +400,7 @@ fn write_options(settings: &RecorderSettings, version: &str) -> anyhow::Result<W
     Ok(WriteOptions::new()
         .compression(compression)
         .chunk_size(Some(settings.chunk_size_bytes.max(1)))
+        .emit_message_indexes(settings.message_indexes)
         // Single-threaded zstd is faster on small machines and spawns no worker threads.
         .compression_threads(0)
         .library(format!("wheelhouse/{version} {}", mcap::LIBRARY_IDENTIFIER)))
