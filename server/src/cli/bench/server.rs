@@ -47,7 +47,7 @@ pub struct ServerArgs {
     pub seconds: f64,
     #[command(flatten)]
     pub run: RunOptions,
-    /// Search for the largest fleet with no late tick: a bounded bisection between
+    /// Search for the largest fleet with no late tick and every state recorded: a bounded bisection between
     /// --min-ships and --ships of at most --max-runs server runs (each as without it).
     #[arg(long)]
     pub find_max: bool,
@@ -113,7 +113,8 @@ pub struct ServerFigures {
     pub rss_mb_last_quarter: f64,
     /// The server's `per_ship_state_keys` in this run.
     pub per_ship_state_keys: usize,
-    /// Received ÷ recorded: 1 when the subscriber got every state.
+    /// Received ÷ produced (ships × ticks per second): 1 when the subscriber got every
+    /// state.
     pub states_received_ratio: f64,
     /// Fleet-key samples the subscriber received per second, and samples it could not
     /// parse over the window (a defect if not 0).
@@ -214,12 +215,15 @@ async fn find_max(args: &ServerArgs) -> anyhow::Result<Value> {
     for _ in 0..args.max_runs {
         let figures = run_once(candidate, args.hz, args.seconds, &args.run).await?;
         eprintln!(
-            "find-max: {candidate} ships: {} late of {} ticks",
-            figures.ticks_late, figures.ticks_run
+            "find-max: {candidate} ships: {} late of {} ticks, {} frames the recorder refused",
+            figures.ticks_late, figures.ticks_run, figures.recorder_frames_refused
         );
         runs.push(json!({"ships": candidate, "ticks_late": figures.ticks_late,
+                         "recorder_frames_refused": figures.recorder_frames_refused,
                          "tick_lateness_p99_ms": figures.tick_lateness_p99_ms}));
-        if figures.ticks_late == 0 {
+        // On time and every state recorded: a fleet whose recorder falls behind does not
+        // pass, however punctual its ticks.
+        if figures.ticks_late == 0 && figures.recorder_frames_refused == 0 {
             lo = candidate;
             best = Some(figures);
         } else if candidate <= lo {
@@ -553,7 +557,9 @@ async fn measure(
             rss_mb_first_quarter: r3(rss.first_quarter),
             rss_mb_last_quarter: r3(rss.last_quarter),
             per_ship_state_keys: options.per_ship_state_keys,
-            states_received_ratio: r3(received_per_s / recorded_per_s.max(f64::MIN_POSITIVE)),
+            states_received_ratio: r3(
+                received_per_s / (ticks_run as f64 * ships as f64 / wall).max(f64::MIN_POSITIVE)
+            ),
             fleet_samples_per_s: r3(
                 (r1.fleet_samples - r0.fleet_samples) as f64 / (r1.t_s - r0.t_s)
             ),
