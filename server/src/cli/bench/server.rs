@@ -47,8 +47,9 @@ pub struct ServerArgs {
     pub seconds: f64,
     #[command(flatten)]
     pub run: RunOptions,
-    /// Search for the largest fleet with no late tick and every state recorded: a bounded bisection between
-    /// --min-ships and --ships of at most --max-runs server runs (each as without it).
+    /// Search for the largest fleet with no late tick and every state recorded: a bounded
+    /// bisection between --min-ships and --ships of at most --max-runs server runs (each
+    /// as without it).
     #[arg(long)]
     pub find_max: bool,
     /// Lower bound of the --find-max search.
