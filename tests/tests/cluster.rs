@@ -9,43 +9,16 @@
 //! for benchmarks).
 
 use std::io::{BufRead, BufReader};
-use std::net::TcpListener;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::{json, Value};
 
+mod support;
+use support::{binary, free_port, scratch_dir};
+
 const PATIENCE: Duration = Duration::from_secs(60);
-
-fn binary() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let debug = exe.parent().unwrap().parent().unwrap();
-    let bin = debug.join(format!("wheelhouse{}", std::env::consts::EXE_SUFFIX));
-    assert!(bin.exists(), "{} is not built", bin.display());
-    bin
-}
-
-fn free_port() -> u16 {
-    TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
-
-fn scratch_dir(name: &str) -> PathBuf {
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap()
-        .as_nanos();
-    let dir = std::env::temp_dir().join(format!(
-        "wheelhouse-cluster-{name}-{}-{nanos}",
-        std::process::id()
-    ));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// Three ships: with `--shard 1/2` a process owns a1 and a2, with `--shard 2/2` b1.
 const SESSION: &str = r#"
@@ -260,7 +233,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn three_processes_behave_as_one_session() {
-    let dir = scratch_dir("three");
+    let dir = scratch_dir("cluster", "three");
     let session = dir.join("session.toml");
     std::fs::write(&session, SESSION).unwrap();
     let empty = dir.join("empty.toml");
@@ -511,7 +484,7 @@ async fn three_processes_behave_as_one_session() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn two_processes_through_a_router() {
-    let dir = scratch_dir("router");
+    let dir = scratch_dir("cluster", "router");
     let session = dir.join("session.toml");
     std::fs::write(&session, through_router(SESSION)).unwrap();
     let router_endpoint = format!("tcp/127.0.0.1:{}", free_port());

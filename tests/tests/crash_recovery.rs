@@ -6,7 +6,6 @@
 //! on free loopback ports and killed without any chance to close its file.
 
 use std::io::{BufRead, BufReader};
-use std::net::TcpListener;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -14,37 +13,10 @@ use std::time::{Duration, Instant};
 use client_proto::ShipState;
 use wheelhouse::replay::Recorded;
 
+mod support;
+use support::{binary, free_port, scratch_dir};
+
 const TICK_HZ: f64 = 20.0;
-
-/// target/debug/wheelhouse, next to this test's deps/ directory.
-fn binary() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let debug = exe.parent().unwrap().parent().unwrap();
-    let bin = debug.join(format!("wheelhouse{}", std::env::consts::EXE_SUFFIX));
-    assert!(bin.exists(), "{} is not built", bin.display());
-    bin
-}
-
-fn free_port() -> u16 {
-    TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
-
-fn scratch_dir(name: &str) -> PathBuf {
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap()
-        .as_nanos();
-    let dir = std::env::temp_dir().join(format!(
-        "wheelhouse-crash-{name}-{}-{nanos}",
-        std::process::id()
-    ));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// Kills the server if a test fails before it does.
 struct Server(Child);
@@ -103,7 +75,7 @@ fn run(args: &[&str]) -> (bool, String) {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_killed_server_leaves_a_recording_that_reads_replays_and_recovers() {
-    let dir = scratch_dir("sigkill");
+    let dir = scratch_dir("crash", "sigkill");
     let (mut server, api, path) = start(&dir);
     let http = reqwest::Client::builder()
         .timeout(Duration::from_secs(10))

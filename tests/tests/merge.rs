@@ -14,27 +14,8 @@ use wheelhouse::config::ServerConfig;
 use wheelhouse::replay::Recorded;
 use wheelhouse::server;
 
-/// target/debug/wheelhouse, next to this test's deps/ directory.
-fn binary() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let debug = exe.parent().unwrap().parent().unwrap();
-    let bin = debug.join(format!("wheelhouse{}", std::env::consts::EXE_SUFFIX));
-    assert!(bin.exists(), "{} is not built", bin.display());
-    bin
-}
-
-fn scratch_dir(name: &str) -> PathBuf {
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap()
-        .as_nanos();
-    let dir = std::env::temp_dir().join(format!(
-        "wheelhouse-merge-{name}-{}-{nanos}",
-        std::process::id()
-    ));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod support;
+use support::{binary, scratch_dir};
 
 fn run(args: &[&str]) -> (bool, String, String) {
     let out = Command::new(binary()).args(args).output().unwrap();
@@ -91,7 +72,7 @@ fn keyed(states: &[client_proto::ShipState]) -> BTreeMap<(String, u64), String> 
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn two_processes_recordings_merge_into_one_timeline() {
-    let dir = scratch_dir("two");
+    let dir = scratch_dir("merge", "two");
     let (dir_a, dir_b) = (dir.join("a"), dir.join("b"));
     let (a, b) = tokio::join!(
         record(&dir_a, "proc-a", "alpha", "kvlcc2"),
@@ -230,7 +211,7 @@ async fn two_processes_recordings_merge_into_one_timeline() {
 
 #[test]
 fn merge_refuses_bad_arguments_with_a_clear_message() {
-    let dir = scratch_dir("errors");
+    let dir = scratch_dir("merge", "errors");
     // A small but real recording to merge, written by `manoeuvre --mcap`.
     let rec = dir.join("turn.mcap");
     let (ok, _, stderr) = run(&[

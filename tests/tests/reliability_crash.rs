@@ -13,7 +13,6 @@
 //!   it, go on simulating and serving, and show the recording as failed in `/health`.
 
 use std::io::{BufRead, BufReader};
-use std::net::TcpListener;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -22,37 +21,11 @@ use client_proto::ShipState;
 use serde_json::Value;
 use wheelhouse::replay::Recorded;
 
+mod support;
+use support::{binary, free_port, scratch_dir};
+
 const TICK_HZ: f64 = 20.0;
 const KILLS: usize = 4;
-
-fn binary() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let debug = exe.parent().unwrap().parent().unwrap();
-    let bin = debug.join(format!("wheelhouse{}", std::env::consts::EXE_SUFFIX));
-    assert!(bin.exists(), "{} is not built", bin.display());
-    bin
-}
-
-fn free_port() -> u16 {
-    TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
-
-fn scratch_dir(name: &str) -> PathBuf {
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap()
-        .as_nanos();
-    let dir = std::env::temp_dir().join(format!(
-        "wheelhouse-reliab-{name}-{}-{nanos}",
-        std::process::id()
-    ));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// Kills the server if a test fails before it does.
 struct Server(Child);
@@ -202,7 +175,7 @@ fn sigkill_at_random_moments_loses_at_most_a_second_and_recovers() {
         });
     println!("kill seed {seed} (WHEELHOUSE_KILL_SEED={seed} replays it)");
     let mut rng = Rng(seed);
-    let dir = scratch_dir("sigkill");
+    let dir = scratch_dir("reliab", "sigkill");
     let bound_ticks = TICK_HZ as u64 + 2;
     let mut worst = 0;
     for round in 0..KILLS {
@@ -275,7 +248,7 @@ fn sigterm(server: &mut Server) -> std::process::ExitStatus {
 
 #[test]
 fn sigterm_loses_nothing_states_equal_ticks_times_ships() {
-    let dir = scratch_dir("sigterm");
+    let dir = scratch_dir("reliab", "sigterm");
     let (mut server, api, path) = start(server_command(&dir));
     assert_eq!(
         post(&api, "/ships/esso-osaka/helm", r#"{"rudder_deg": -10}"#),
@@ -314,7 +287,7 @@ fn sigterm_loses_nothing_states_equal_ticks_times_ships() {
 
 #[test]
 fn a_full_disk_fails_the_recording_not_the_server() {
-    let dir = scratch_dir("full");
+    let dir = scratch_dir("reliab", "full");
     // 256 KiB (in 512-byte blocks for dash, 1 KiB for bash: either way well under the
     // size a few seconds of recording reach with the chunks flushed every 0.2 s).
     let config = dir.join("small-chunks.toml");

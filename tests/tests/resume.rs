@@ -9,7 +9,6 @@
 //! free loopback ports.
 
 use std::io::{BufRead, BufReader};
-use std::net::TcpListener;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -17,35 +16,8 @@ use std::time::{Duration, Instant};
 use client_proto::ShipState;
 use wheelhouse::replay::Recorded;
 
-/// target/debug/wheelhouse, next to this test's deps/ directory.
-fn binary() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let debug = exe.parent().unwrap().parent().unwrap();
-    let bin = debug.join(format!("wheelhouse{}", std::env::consts::EXE_SUFFIX));
-    assert!(bin.exists(), "{} is not built", bin.display());
-    bin
-}
-
-fn free_port() -> u16 {
-    TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
-
-fn scratch_dir(name: &str) -> PathBuf {
-    let nanos = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap()
-        .as_nanos();
-    let dir = std::env::temp_dir().join(format!(
-        "wheelhouse-resume-{name}-{}-{nanos}",
-        std::process::id()
-    ));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod support;
+use support::{binary, free_port, scratch_dir};
 
 /// Kills the server if a test fails before it does.
 struct Server(Child);
@@ -146,7 +118,7 @@ fn last_states(rec: &Recorded) -> std::collections::BTreeMap<String, ShipState> 
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_killed_servers_ships_resume_at_their_last_recorded_states() {
-    let dir = scratch_dir("sigkill");
+    let dir = scratch_dir("resume", "sigkill");
     let (mut server, api, path, _) = start(&dir.join("first"), &[]);
     let http = reqwest::Client::builder()
         .timeout(Duration::from_secs(10))
@@ -290,7 +262,7 @@ fn write_one_state(path: &Path, model: &str) {
 
 #[test]
 fn resume_refuses_what_it_cannot_resume() {
-    let dir = scratch_dir("errors");
+    let dir = scratch_dir("resume", "errors");
     let record_dir = dir.join("rec");
     let record_dir = record_dir.to_str().unwrap();
     let serve = |file: &Path| {
