@@ -10,13 +10,13 @@
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use serde_json::{json, Value};
 
 mod support;
-use support::{binary, free_port, scratch_dir};
+use support::{binary, free_port, scratch_dir, start_server, Server};
 
 const PATIENCE: Duration = Duration::from_secs(60);
 
@@ -61,19 +61,12 @@ ships = []
 tick_hz = 20.0
 "#;
 
-/// A server process, killed if the test fails before it is stopped.
+/// A server process of the session (killed when dropped).
 struct Process {
-    child: Child,
+    server: Server,
     api: String,
     zenoh: String,
     recording: PathBuf,
-}
-
-impl Drop for Process {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
 }
 
 impl Process {
@@ -90,50 +83,26 @@ impl Process {
         extra: &[S],
         zenoh: String,
     ) -> Process {
-        let mut child = Command::new(binary())
+        let mut command = Command::new(binary());
+        command
             .args(["serve", "--http", "127.0.0.1:0"])
             .arg("--config")
             .arg(config)
             .arg("--record-dir")
             .arg(dir)
-            .args(extra)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        let stdout = child.stdout.take().unwrap();
-        let (tx, rx) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
-            for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-                if tx.send(line).is_err() {
-                    break;
-                }
-            }
-        });
-        let deadline = Instant::now() + PATIENCE;
-        let (mut api, mut recording) = (None, None);
-        while api.is_none() || recording.is_none() {
-            let line = rx
-                .recv_timeout(deadline.saturating_duration_since(Instant::now()))
-                .expect("the server prints its addresses");
-            if let Some(url) = line.trim().strip_prefix("http:") {
-                api = Some(url.trim().to_owned());
-            }
-            if let Some(path) = line.trim().strip_prefix("recording:") {
-                recording = Some(PathBuf::from(path.trim()));
-            }
-        }
+            .args(extra);
+        let (server, api, recording, _) = start_server(command);
         Process {
-            child,
-            api: api.unwrap(),
+            server,
+            api,
             zenoh,
-            recording: recording.unwrap(),
+            recording,
         }
     }
 
     fn kill(&mut self) {
-        self.child.kill().unwrap();
-        self.child.wait().unwrap();
+        self.server.0.kill().unwrap();
+        self.server.0.wait().unwrap();
     }
 }
 

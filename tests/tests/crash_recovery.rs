@@ -5,65 +5,29 @@
 //! The server is the `wheelhouse` binary that `cargo test` builds (target/debug), started
 //! on free loopback ports and killed without any chance to close its file.
 
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
+use std::time::Duration;
 
 use client_proto::ShipState;
 use wheelhouse::replay::Recorded;
 
 mod support;
-use support::{binary, free_port, scratch_dir};
+use support::{binary, free_port, scratch_dir, start_server, Server};
 
 const TICK_HZ: f64 = 20.0;
-
-/// Kills the server if a test fails before it does.
-struct Server(Child);
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
 
 /// Starts the server and waits for it to print its HTTP address and recording path.
 fn start(dir: &Path) -> (Server, String, PathBuf) {
     let zenoh = format!("tcp/127.0.0.1:{}", free_port());
-    let mut child = Command::new(binary())
+    let mut command = Command::new(binary());
+    command
         .args(["serve", "--http", "127.0.0.1:0", "--zenoh-listen", &zenoh])
         .arg("--record-dir")
         .arg(dir)
-        .args(["--tick-hz", &TICK_HZ.to_string()])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let stdout = child.stdout.take().unwrap();
-    let server = Server(child);
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-            if tx.send(line).is_err() {
-                break;
-            }
-        }
-    });
-    let (mut http, mut recording) = (None, None);
-    let deadline = Instant::now() + Duration::from_secs(30);
-    while http.is_none() || recording.is_none() {
-        let line = rx
-            .recv_timeout(deadline.saturating_duration_since(Instant::now()))
-            .expect("the server prints its addresses");
-        if let Some(url) = line.trim().strip_prefix("http:") {
-            http = Some(url.trim().to_owned());
-        }
-        if let Some(path) = line.trim().strip_prefix("recording:") {
-            recording = Some(PathBuf::from(path.trim()));
-        }
-    }
-    (server, http.unwrap(), recording.unwrap())
+        .args(["--tick-hz", &TICK_HZ.to_string()]);
+    let (server, http, recording, _) = start_server(command);
+    (server, http, recording)
 }
 
 fn run(args: &[&str]) -> (bool, String) {

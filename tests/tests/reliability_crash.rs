@@ -12,9 +12,8 @@
 //!   write fails with EFBIG ("File too large"), as on a full disk. The server must log
 //!   it, go on simulating and serving, and show the recording as failed in `/health`.
 
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 use client_proto::ShipState;
@@ -22,53 +21,16 @@ use serde_json::Value;
 use wheelhouse::replay::Recorded;
 
 mod support;
-use support::{binary, free_port, scratch_dir};
+use support::{binary, free_port, scratch_dir, start_server, Server};
 
 const TICK_HZ: f64 = 20.0;
 const KILLS: usize = 4;
 
-/// Kills the server if a test fails before it does.
-struct Server(Child);
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
 /// Starts `command` (the server, perhaps wrapped) and waits for its HTTP address and
 /// recording path.
-fn start(mut command: Command) -> (Server, String, PathBuf) {
-    let mut child = command
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let stdout = child.stdout.take().unwrap();
-    let server = Server(child);
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-            if tx.send(line).is_err() {
-                break;
-            }
-        }
-    });
-    let (mut http, mut recording) = (None, None);
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while http.is_none() || recording.is_none() {
-        let line = rx
-            .recv_timeout(deadline.saturating_duration_since(Instant::now()))
-            .expect("the server prints its addresses");
-        if let Some(url) = line.trim().strip_prefix("http:") {
-            http = Some(url.trim().to_owned());
-        }
-        if let Some(path) = line.trim().strip_prefix("recording:") {
-            recording = Some(PathBuf::from(path.trim()));
-        }
-    }
-    (server, http.unwrap(), recording.unwrap())
+fn start(command: Command) -> (Server, String, PathBuf) {
+    let (server, http, recording, _) = start_server(command);
+    (server, http, recording)
 }
 
 fn serve_args(dir: &Path) -> Vec<String> {

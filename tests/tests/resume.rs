@@ -8,66 +8,28 @@
 //! The servers are the `wheelhouse` binary that `cargo test` builds (target/debug), on
 //! free loopback ports.
 
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 use client_proto::ShipState;
 use wheelhouse::replay::Recorded;
 
 mod support;
-use support::{binary, free_port, scratch_dir};
-
-/// Kills the server if a test fails before it does.
-struct Server(Child);
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
+use support::{binary, free_port, scratch_dir, start_server, Server};
 
 /// Starts `serve` with `extra` arguments; its HTTP base URL, recording path and the lines
 /// it printed before them.
 fn start(dir: &Path, extra: &[&str]) -> (Server, String, PathBuf, Vec<String>) {
     let zenoh = format!("tcp/127.0.0.1:{}", free_port());
-    let mut child = Command::new(binary())
+    let mut command = Command::new(binary());
+    command
         .args(["serve", "--http", "127.0.0.1:0", "--zenoh-listen", &zenoh])
         .arg("--record-dir")
         .arg(dir)
         .args(["--tick-hz", "20"])
-        .args(extra)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let stdout = child.stdout.take().unwrap();
-    let server = Server(child);
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-            if tx.send(line).is_err() {
-                break;
-            }
-        }
-    });
-    let (mut http, mut recording, mut lines) = (None, None, Vec::new());
-    let deadline = Instant::now() + Duration::from_secs(30);
-    while http.is_none() || recording.is_none() {
-        let line = rx
-            .recv_timeout(deadline.saturating_duration_since(Instant::now()))
-            .expect("the server prints its addresses");
-        if let Some(url) = line.trim().strip_prefix("http:") {
-            http = Some(url.trim().to_owned());
-        }
-        if let Some(path) = line.trim().strip_prefix("recording:") {
-            recording = Some(PathBuf::from(path.trim()));
-        }
-        lines.push(line);
-    }
-    (server, http.unwrap(), recording.unwrap(), lines)
+        .args(extra);
+    start_server(command)
 }
 
 fn run(args: &[&str]) -> (bool, String) {

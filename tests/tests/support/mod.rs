@@ -41,3 +41,49 @@ pub fn scratch_dir(suite: &str, name: &str) -> PathBuf {
     std::fs::create_dir_all(&dir).unwrap();
     dir
 }
+
+/// A running server process, killed if the test ends (or fails) before it is stopped.
+pub struct Server(pub std::process::Child);
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// Runs `command` (`wheelhouse serve ...`, perhaps wrapped) and waits up to a minute for
+/// the banner's HTTP address and recording path; also returns the banner's lines up to
+/// them. Later stdout lines are read and dropped so the server never blocks on its pipe.
+pub fn start_server(mut command: std::process::Command) -> (Server, String, PathBuf, Vec<String>) {
+    use std::io::{BufRead, BufReader};
+    use std::time::{Duration, Instant};
+    let mut child = command
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let stdout = child.stdout.take().unwrap();
+    let server = Server(child);
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    let (mut http, mut recording, mut lines) = (None, None, Vec::new());
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while http.is_none() || recording.is_none() {
+        let line = rx
+            .recv_timeout(deadline.saturating_duration_since(Instant::now()))
+            .expect("the server prints its addresses");
+        if let Some(url) = line.trim().strip_prefix("http:") {
+            http = Some(url.trim().to_owned());
+        }
+        if let Some(path) = line.trim().strip_prefix("recording:") {
+            recording = Some(PathBuf::from(path.trim()));
+        }
+        lines.push(line);
+    }
+    (server, http.unwrap(), recording.unwrap(), lines)
+}
