@@ -22,10 +22,11 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
-use mcap::records::{MessageHeader, Metadata};
+use mcap::records::Metadata;
 use mcap::{Attachment, WriteOptions};
 use serde::Serialize;
 
+use super::copy;
 use super::read::Recorded;
 
 /// The name of the metadata record describing the merge.
@@ -254,21 +255,10 @@ fn write(inputs: &[(PathBuf, Recorded)], temp: &Path, out: &Path) -> anyhow::Res
         let Some(&channel_id) = channel_map.get(&(i, m.channel_id)) else {
             continue;
         };
-        let header = MessageHeader {
-            channel_id,
-            sequence: m.sequence,
-            log_time: m.log_time,
-            publish_time: m.publish_time,
-        };
-        writer.write_to_known_channel(&header, &m.data)?;
+        copy::copy_message(&mut writer, channel_id, m)?;
         messages += 1;
     }
-    writer.finish()?;
-    let file = writer
-        .into_inner()
-        .into_inner()
-        .map_err(|e| e.into_error())?;
-    file.sync_all()?;
+    copy::finish(writer)?;
     Ok(MergeReport {
         output: out.to_owned(),
         messages,

@@ -11,6 +11,7 @@
 //! - [`merge`]: several recordings (the processes of one session) on one timeline.
 //! - [`resume`]: the ships' last recorded states, for `serve --resume`.
 
+mod copy;
 pub mod frames;
 pub mod inspect;
 pub mod merge;

@@ -10,10 +10,10 @@ use std::io::BufWriter;
 use std::path::Path;
 
 use anyhow::Context as _;
-use mcap::records::MessageHeader;
 use mcap::{Attachment, WriteOptions};
 use serde::Serialize;
 
+use super::copy;
 use super::read::Recorded;
 
 /// What `recover` wrote.
@@ -73,21 +73,10 @@ pub fn recover(rec: &Recorded, out: &Path) -> anyhow::Result<RecoverReport> {
         let Some(&channel_id) = channel_ids.get(&m.channel_id) else {
             continue;
         };
-        let header = MessageHeader {
-            channel_id,
-            sequence: m.sequence,
-            log_time: m.log_time,
-            publish_time: m.publish_time,
-        };
-        writer.write_to_known_channel(&header, &m.data)?;
+        copy::copy_message(&mut writer, channel_id, m)?;
         messages += 1;
     }
-    writer.finish()?;
-    let file = writer
-        .into_inner()
-        .into_inner()
-        .map_err(|e| e.into_error())?;
-    file.sync_all()?;
+    copy::finish(writer)?;
     Ok(RecoverReport {
         messages,
         channels: channel_ids.len(),
