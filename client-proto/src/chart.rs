@@ -58,3 +58,60 @@ pub struct CpaTarget {
     /// Time to the closest point of approach (negative: it is past).
     pub tcpa_s: f64,
 }
+
+/// One second's CPA/TCPA of every pair of ships within range, each pair twice (once
+/// from each ship), ordered by ship id, then by CPA: what the recorder writes on
+/// `/session/cpa` and the stations' stream sends as its `cpa` event.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+pub struct CpaTable {
+    pub tick: u64,
+    pub sim_time_s: f64,
+    /// Pairs farther apart than this are not listed.
+    pub range_m: f64,
+    pub entries: Vec<CpaEntry>,
+}
+
+/// One pair of a [`CpaTable`] as seen from one ship.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+pub struct CpaEntry {
+    /// Own ship.
+    pub id: String,
+    /// The other ship.
+    pub other: String,
+    /// Distance now, metres.
+    pub range_m: f64,
+    /// Distance at the closest point of approach, metres.
+    pub cpa_m: f64,
+    /// Time to the closest point of approach, seconds (negative: it is past).
+    pub tcpa_s: f64,
+}
+
+impl CpaTable {
+    /// Ship `id`'s entries (the table is ordered by id).
+    pub fn of<'a>(&'a self, id: &'a str) -> impl Iterator<Item = &'a CpaEntry> + 'a {
+        let from = self.entries.partition_point(|e| e.id.as_str() < id);
+        self.entries[from..].iter().take_while(move |e| e.id == id)
+    }
+
+    /// Ship `id`'s part of the table, as `GET /api/v1/ships/{id}/cpa` and the Zenoh key
+    /// `{prefix}/ships/{id}/cpa` give it.
+    pub fn reply(&self, id: &str) -> CpaReply {
+        CpaReply {
+            id: id.to_owned(),
+            tick: self.tick,
+            sim_time_s: self.sim_time_s,
+            range_m: self.range_m,
+            targets: self
+                .of(id)
+                .map(|e| CpaTarget {
+                    other: e.other.clone(),
+                    range_m: e.range_m,
+                    cpa_m: e.cpa_m,
+                    tcpa_s: e.tcpa_s,
+                })
+                .collect(),
+        }
+    }
+}

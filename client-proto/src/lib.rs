@@ -14,7 +14,7 @@ mod events;
 mod service;
 mod stations;
 mod training;
-pub use chart::{ChartReply, ChartSummary, CpaReply, CpaTarget};
+pub use chart::{ChartReply, ChartSummary, CpaEntry, CpaReply, CpaTable, CpaTarget};
 pub use cluster::{GridAnchor, ProcessStatus, ScheduledClockChange};
 pub use environment::{CurrentGrid, Environment, EnvironmentRecord, EnvironmentReply, Gust};
 pub use events::{SessionEventKind, ShipEventKind};

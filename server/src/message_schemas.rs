@@ -9,11 +9,11 @@
 //! fields optional, unknown fields refused).
 
 use client_proto::{
-    CreateShip, Environment, EnvironmentRecord, EnvironmentReply, ErrorBody, FleetStates,
-    FleetSummary, GridAnchor, Health, HelmAck, HelmCommand, HelmOrder, HelmRecord, ManoeuvreSpec,
-    ManoeuvreStatus, ModelInfo, NmeaOutput, NmeaOutputSpec, PlaceReply, PlaceShip, ProcessStatus,
-    ScheduledClockChange, SessionEvent, ShipEvent, ShipState, SimStatus, SimUpdate, StationsInfo,
-    StreamEvent,
+    CpaReply, CpaTable, CreateShip, Environment, EnvironmentRecord, EnvironmentReply, ErrorBody,
+    FleetStates, FleetSummary, GridAnchor, Health, HelmAck, HelmCommand, HelmOrder, HelmRecord,
+    ManoeuvreSpec, ManoeuvreStatus, ModelInfo, NmeaOutput, NmeaOutputSpec, PlaceReply, PlaceShip,
+    ProcessStatus, ScheduledClockChange, SessionEvent, ShipEvent, ShipState, SimStatus, SimUpdate,
+    StationsInfo, StreamEvent,
 };
 use schemars::generate::SchemaSettings;
 use schemars::JsonSchema;
@@ -212,6 +212,18 @@ pub const MESSAGES: &[(&str, Direction, &str, Make)] = &[
         Direction::Sent,
         "HTTP POST /api/v1/nmea reply; GET /api/v1/nmea entries",
         make::<NmeaOutput>,
+    ),
+    (
+        "CpaTable",
+        Direction::Sent,
+        "MCAP `/session/cpa`; the stations' stream `cpa` event",
+        make::<CpaTable>,
+    ),
+    (
+        "CpaReply",
+        Direction::Sent,
+        "zenoh `{prefix}/ships/{id}/cpa`; HTTP GET /api/v1/ships/{id}/cpa",
+        make::<CpaReply>,
     ),
 ];
 

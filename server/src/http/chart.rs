@@ -12,7 +12,7 @@ use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use client_proto::{ChartReply, CpaReply, CpaTarget};
+use client_proto::{ChartReply, CpaReply};
 
 use super::auth::principal;
 use super::ships::ask;
@@ -97,20 +97,5 @@ pub async fn cpa(
             None,
         ));
     }
-    let table = &frame.cpa;
-    Ok(Json(CpaReply {
-        tick: table.tick,
-        sim_time_s: table.sim_time_s,
-        range_m: table.range_m,
-        targets: table
-            .of(&id)
-            .map(|e| CpaTarget {
-                other: e.other.clone(),
-                range_m: e.range_m,
-                cpa_m: e.cpa_m,
-                tcpa_s: e.tcpa_s,
-            })
-            .collect(),
-        id,
-    }))
+    Ok(Json(frame.cpa.reply(&id)))
 }

@@ -86,7 +86,7 @@ impl SchemaIds {
                 ENCODING,
                 environment_record_json().as_bytes(),
             )?,
-            cpa_table: writer.add_schema(CPA_TABLE, ENCODING, CPA_TABLE_JSON.as_bytes())?,
+            cpa_table: writer.add_schema(CPA_TABLE, ENCODING, cpa_table_json().as_bytes())?,
         })
     }
 }

@@ -2,8 +2,9 @@
 //!
 //! Every channel is `json` with a `jsonschema` schema, so a recording explains itself to any
 //! MCAP reader, and Foxglove recognises the `foxglove.*` ones by name (the Map panel draws
-//! `foxglove.LocationFix` and `foxglove.GeoJSON`). The wheelhouse schemas are kept beside the
-//! code as files; a test checks them against what serde writes so they cannot drift apart.
+//! `foxglove.LocationFix` and `foxglove.GeoJSON`). The `wheelhouse.*` schemas are generated from
+//! the `client-proto` types ([`crate::message_schemas`]); a test checks them against what serde
+//! writes.
 //! The `foxglove.*` files are copied unchanged from `@foxglove/schemas` (see schemas/README.md).
 
 use serde_json::{json, Value};
@@ -54,8 +55,9 @@ pub fn session_event_json() -> String {
 pub fn environment_record_json() -> String {
     generated("EnvironmentRecord")
 }
-/// The CPA/TCPA table (a server type, not a client-proto one): written by hand.
-pub const CPA_TABLE_JSON: &str = include_str!("schemas/wheelhouse.CpaTable.json");
+pub fn cpa_table_json() -> String {
+    generated("CpaTable")
+}
 
 /// Every schema a recording embeds, by name (the fleet state's is built).
 pub fn all() -> Vec<(&'static str, String)> {
@@ -71,7 +73,7 @@ pub fn all() -> Vec<(&'static str, String)> {
         (LOG, LOG_JSON.to_owned()),
         (SESSION_EVENT, session_event_json()),
         (ENVIRONMENT_RECORD, environment_record_json()),
-        (CPA_TABLE, CPA_TABLE_JSON.to_owned()),
+        (CPA_TABLE, cpa_table_json()),
     ]
 }
 

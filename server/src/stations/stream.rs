@@ -181,17 +181,20 @@ impl Streamer {
             self.sent_cpa = Some(frame.cpa.tick);
             let t = &frame.cpa;
             if !t.entries.is_empty() {
-                let entries: Vec<_> = t
-                    .entries
-                    .iter()
-                    .filter(|e| self.query.wants(&e.id))
-                    .collect();
-                let body = serde_json::json!({
-                    "tick": t.tick, "sim_time_s": t.sim_time_s, "range_m": t.range_m,
-                    "entries": entries,
-                });
+                let body = client_proto::CpaTable {
+                    tick: t.tick,
+                    sim_time_s: t.sim_time_s,
+                    range_m: t.range_m,
+                    entries: t
+                        .entries
+                        .iter()
+                        .filter(|e| self.query.wants(&e.id))
+                        .cloned()
+                        .collect(),
+                };
+                let body = serde_json::to_string(&body).expect("a CPA table serialises");
                 self.pending
-                    .push_back(Event::default().event("cpa").data(body.to_string()));
+                    .push_back(Event::default().event("cpa").data(body));
             }
         }
         if frame.last {

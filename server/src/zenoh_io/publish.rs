@@ -129,7 +129,7 @@ impl Publishing {
     }
 
     /// Each ship's CPA/TCPA entries of the second, on `{prefix}/ships/{id}/cpa` (issue 21):
-    /// `{"id","tick","sim_time_s","range_m","targets":[{other,range_m,cpa_m,tcpa_s}]}`.
+    /// a `client_proto::CpaReply`, the body `GET /api/v1/ships/{id}/cpa` answers.
     async fn publish_cpa(&mut self, frame: &TickFrame) {
         let table = &frame.cpa;
         let mut from = 0;
@@ -140,19 +140,7 @@ impl Publishing {
                     .iter()
                     .take_while(|e| e.id == id)
                     .count();
-            let targets: Vec<serde_json::Value> = table.entries[from..to]
-                .iter()
-                .map(|e| {
-                    serde_json::json!({
-                        "other": e.other, "range_m": e.range_m,
-                        "cpa_m": e.cpa_m, "tcpa_s": e.tcpa_s,
-                    })
-                })
-                .collect();
-            let body = serde_json::json!({
-                "id": id, "tick": table.tick, "sim_time_s": table.sim_time_s,
-                "range_m": table.range_m, "targets": targets,
-            });
+            let body = table.reply(id);
             self.buf.clear();
             serde_json::to_writer(&mut self.buf, &body).expect("cpa serialises");
             let sent = self

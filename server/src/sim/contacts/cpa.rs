@@ -6,38 +6,9 @@
 //! TCPA means the pair is opening: the closest point is behind them. Pairs are found
 //! through a grid of range-sized cells, as the collisions are.
 
-use serde::{Deserialize, Serialize};
+pub use client_proto::{CpaEntry, CpaTable};
 
 use crate::physics::ShipState;
-
-/// One pair as seen from one ship.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CpaEntry {
-    pub id: String,
-    pub other: String,
-    /// Distance now, metres.
-    pub range_m: f64,
-    pub cpa_m: f64,
-    pub tcpa_s: f64,
-}
-
-/// One second's CPA/TCPA, every pair twice (once from each ship), ordered by ship id
-/// then by CPA.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct CpaTable {
-    pub tick: u64,
-    pub sim_time_s: f64,
-    pub range_m: f64,
-    pub entries: Vec<CpaEntry>,
-}
-
-impl CpaTable {
-    /// Ship `id`'s entries.
-    pub fn of<'a>(&'a self, id: &'a str) -> impl Iterator<Item = &'a CpaEntry> + 'a {
-        let from = self.entries.partition_point(|e| e.id.as_str() < id);
-        self.entries[from..].iter().take_while(move |e| e.id == id)
-    }
-}
 
 fn velocity(s: &ShipState) -> [f64; 2] {
     let (sin, cos) = (libm::sin(s.psi_rad), libm::cos(s.psi_rad));
