@@ -408,7 +408,7 @@ fn thrust_is_continuous_through_zero_revolutions() {
 }
 
 #[test]
-fn crash_stops_end_finite_and_straight() {
+fn crash_stops_end_finite_and_swing_only_with_a_reversed_side_force() {
     for m in ShipRegistry::builtin().models() {
         let (r, run) = stopping(m.clone(), &Conditions::default(), None).unwrap();
         assert!(
@@ -416,8 +416,37 @@ fn crash_stops_end_finite_and_straight() {
             "{}",
             m.id()
         );
-        assert!(r.lateral_deviation_m.abs() < 1e-9 * r.length_m);
-        assert!(run.state.u_mps.abs() < 1e-9 * r.approach_speed_mps);
+        let side_force = m
+            .spec
+            .propeller
+            .as_ref()
+            .is_some_and(|p| p.reversed_side_force.is_some());
+        if side_force {
+            // A right-handed screw astern: the bow swings to starboard (docs/physics.md §6.5).
+            assert!(
+                r.heading_change_deg > 10.0 && r.lateral_deviation_m.abs() > 0.01 * r.length_m,
+                "{}: heading change {} deg, lateral deviation {} m",
+                m.id(),
+                r.heading_change_deg,
+                r.lateral_deviation_m
+            );
+        } else {
+            // Nothing breaks the symmetry with the rudder amidships.
+            assert!(
+                r.lateral_deviation_m.abs() < 1e-9 * r.length_m,
+                "{}",
+                m.id()
+            );
+        }
+        // Within 1e-6 of the approach speed: a ship that swings reaches u = 0 with sway and
+        // yaw, where the hull's fore-aft mirror (docs/physics.md §6.4) changes the surge
+        // force by a step, so the bisection lands within a step's rounding, not exactly.
+        assert!(
+            run.state.u_mps.abs() < 1e-6 * r.approach_speed_mps,
+            "{}: u {} at the stop",
+            m.id(),
+            run.state.u_mps
+        );
         // Then the ship gathers sternway smoothly under the astern engine.
         let c = run.controls;
         let later = step(m, run.state, c, 60.0);

@@ -210,6 +210,8 @@ pub struct FourQuadrantPropeller {
     pub s_q: f64,
     beta_zero_ship: f64,
     beta_zero_series: f64,
+    /// The side force and yaw moment when turning astern, if the ship file gives them.
+    pub side: Option<crate::side_force::ReversedSideForce>,
 }
 
 impl FourQuadrantPropeller {
@@ -244,7 +246,13 @@ impl FourQuadrantPropeller {
             s_q,
             beta_zero_ship: libm::atan(j_zero / (0.7 * PI)),
             beta_zero_series: series.zero_thrust_angle(),
+            side: None,
         })
+    }
+
+    /// The same propeller with (or without) the side force it gives turning astern.
+    pub fn with_side_force(self, side: Option<crate::side_force::ReversedSideForce>) -> Self {
+        FourQuadrantPropeller { side, ..self }
     }
 
     /// True where the ship's own polynomial gives the thrust: n > 0, 0 ≤ V_A ≤ J₀nD.
@@ -282,6 +290,34 @@ impl FourQuadrantPropeller {
             beta_zero_series: s0,
             stretch_low: s0 / b0,
             stretch_high: (FRAC_PI_2 - s0) / (FRAC_PI_2 - b0),
+            ..self.side_lane_consts()
+        }
+    }
+
+    /// The side force's part of [`Self::lane_consts`] (zeros, `side_on` 0, without one).
+    fn side_lane_consts(&self) -> crate::lanes::consts::PropConsts {
+        let Some(sf) = &self.side else {
+            return crate::lanes::consts::PropConsts::default();
+        };
+        crate::lanes::consts::PropConsts {
+            side_on: 1.0,
+            side_y1: sf.y[0],
+            side_y2: sf.y[1],
+            side_y3: sf.y[2],
+            side_y4: sf.y[3],
+            side_y5: sf.y[4],
+            side_n1: sf.n[0],
+            side_n2: sf.n[1],
+            side_n3: sf.n[2],
+            side_n4: sf.n[3],
+            side_n5: sf.n[4],
+            side_j_low: sf.j_low,
+            side_j_high: sf.j_high,
+            side_diameter: sf.diameter,
+            side_y_scale: sf.y_scale,
+            side_n_scale: sf.n_scale,
+            side_moment_x: sf.moment_x,
+            ..crate::lanes::consts::PropConsts::default()
         }
     }
 

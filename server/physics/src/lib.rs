@@ -42,10 +42,11 @@ pub mod standard;
 pub mod state;
 pub mod wind;
 
-// Issue 20 groundwork: the four-quadrant propeller and the reversing diesel, pure and
-// tested, not yet wired into the lane code (docs/engine.md).
+// Issue 20: the four-quadrant propeller, the reversing diesel and the reversed propeller's
+// side force, scalar here and in the lane code (docs/engine.md, docs/physics.md §6.5).
 pub mod engine;
 pub mod four_quadrant;
+pub mod side_force;
 
 pub use environment::{EnvironmentField, EnvironmentSpec};
 pub use lanes::fleet::{step_fleet, step_fleet_in, threads_used, Fleet, StepStats};

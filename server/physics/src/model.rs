@@ -91,7 +91,11 @@ impl ShipModel {
                     key: "propeller.four_quadrant".into(),
                     reason: e.to_string(),
                 })?;
-                Some(fq)
+                let side = p
+                    .reversed_side_force
+                    .as_ref()
+                    .map(|sf| crate::side_force::ReversedSideForce::new(sf, pp));
+                Some(fq.with_side_force(side))
             }
         };
         let consts = ModelConsts {

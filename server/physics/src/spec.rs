@@ -45,6 +45,28 @@ pub struct PropellerSpec {
     /// Id of the four-quadrant Fourier set ([`crate::four_quadrant::SETS`]), joined to the
     /// model's own first-quadrant K_T polynomial.
     pub four_quadrant: String,
+    /// The side force and yaw moment of the propeller turning astern
+    /// ([`crate::side_force`]); absent: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reversed_side_force: Option<ReversedSideForceSpec>,
+}
+
+/// `[propeller.reversed_side_force]`: the piecewise-linear coefficients of
+/// [`crate::side_force`], on ½ρLd(nD)² and ½ρL²d(nD)².
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReversedSideForceSpec {
+    /// Where the coefficients come from.
+    pub source: String,
+    /// c₁ … c₅ of the side force Y′.
+    pub y: [f64; 5],
+    /// c₁ … c₅ of the yaw moment N′ (about `moment_reference_x_m`).
+    pub n: [f64; 5],
+    /// J_syn < J_syn0 < 0, the two breaks in J_s = u/(nD).
+    pub j_breaks: [f64; 2],
+    /// Where the moment's coefficients are taken, m forward of the model's origin (the
+    /// midship of a paper model whose origin is the centre of gravity: −x_G).
+    pub moment_reference_x_m: f64,
 }
 
 fn one() -> f64 {
@@ -393,6 +415,36 @@ impl ShipSpec {
             }
         }
         if let Some(p) = &self.propeller {
+            if let Some(sf) = &p.reversed_side_force {
+                let key = "propeller.reversed_side_force";
+                for (name, values) in [("y", &sf.y), ("n", &sf.n)] {
+                    if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+                        return err(
+                            &format!("{key}.{name}"),
+                            &format!("must be finite, not {v}"),
+                        );
+                    }
+                }
+                let [low, high] = sf.j_breaks;
+                if !(low.is_finite() && high.is_finite() && low < high && high < 0.0) {
+                    return err(
+                        &format!("{key}.j_breaks"),
+                        &format!(
+                            "must be [J_syn, J_syn0] with J_syn < J_syn0 < 0, not [{low}, {high}]"
+                        ),
+                    );
+                }
+                let half = 0.5 * self.particulars.length_m;
+                if sf.moment_reference_x_m.is_nan() || sf.moment_reference_x_m.abs() > half {
+                    return err(
+                        &format!("{key}.moment_reference_x_m"),
+                        &format!(
+                            "must lie within the ship's length: |{}| > particulars.length_m / 2 = {half}",
+                            sf.moment_reference_x_m
+                        ),
+                    );
+                }
+            }
             if crate::four_quadrant::set_by_id(&p.four_quadrant).is_none() {
                 let known: Vec<&str> = crate::four_quadrant::SETS.iter().map(|s| s.id).collect();
                 return err(

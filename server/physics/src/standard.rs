@@ -165,11 +165,16 @@ impl StandardModel {
             }
         };
         let rudder = self.rudder(m, helm, n, u_p);
-        let f = Forces {
+        let mut f = Forces {
             x: hull.x + x_p + rudder.x,
             y: hull.y + rudder.y,
             n: hull.n + rudder.n,
         };
+        // Astern revolutions: the reversed propeller's side force, added only then.
+        if let Some((y_p, n_p)) = fq.and_then(|fq| fq.side.as_ref()?.forces(m.u, n)) {
+            f.y += y_p;
+            f.n += n_p;
+        }
         (f, torque)
     }
 

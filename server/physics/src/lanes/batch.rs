@@ -208,6 +208,48 @@ fn joined_thrust(prop: PropRef<'_>, polynomial: F, u_p: F, n: F) -> (F, F) {
     }
 }
 
+/// `f` plus the reversed propeller's side force and moment in the lanes that have one and
+/// turn astern ([`crate::side_force::ReversedSideForce::forces`], same operations); the
+/// other lanes keep `f`'s bits.
+#[inline(always)]
+fn with_side_force(prop: PropRef<'_>, f: ForceLanes, u: F, n: F) -> ForceLanes {
+    let Some((p, _)) = prop else {
+        return f;
+    };
+    let zero = F::ZERO;
+    let live = p.side_on.simd_ne(zero) & n.simd_lt(zero);
+    let a = n * p.side_diameter;
+    let a2 = a * a;
+    let ua = u * a;
+    let still = u.simd_lt(p.side_j_high * a);
+    let middle = u.simd_le(p.side_j_low * a);
+    let cy = sel(
+        still,
+        p.side_y5 * a2,
+        sel(
+            middle,
+            p.side_y1 * a2 + p.side_y2 * ua,
+            p.side_y3 * a2 + p.side_y4 * ua,
+        ),
+    );
+    let cn = sel(
+        still,
+        p.side_n5 * a2,
+        sel(
+            middle,
+            p.side_n1 * a2 + p.side_n2 * ua,
+            p.side_n3 * a2 + p.side_n4 * ua,
+        ),
+    );
+    let side = p.side_y_scale * cy;
+    let moment = p.side_n_scale * cn + p.side_moment_x * side;
+    ForceLanes {
+        x: f.x,
+        y: sel(live, f.y + side, f.y),
+        n: sel(live, f.n + moment, f.n),
+    }
+}
+
 /// K_T thrust of [`crate::propeller::Propeller::thrust`], lane by lane.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
@@ -332,7 +374,7 @@ fn paper_forces(
         y: hull_y + c.rudder_y * f_n * helm.cos,
         n: hull_n + c.rudder_n * f_n * helm.cos,
     };
-    (f, torque)
+    (with_side_force(prop, f, u, n), torque)
 }
 
 /// [`crate::standard::StandardModel::forces_at`], lane by lane.
@@ -424,7 +466,7 @@ fn standard_forces(
         y: hull_y + c.rudder_y * f_n * helm.cos,
         n: hull_n + c.rudder_n * f_n * helm.cos,
     };
-    (f, torque)
+    (with_side_force(prop, f, u, n), torque)
 }
 
 /// The wind's force ([`crate::ShipModel`]'s apparent wind and

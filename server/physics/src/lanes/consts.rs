@@ -136,6 +136,12 @@ lane_record! {
         /// β₀ of the ship and of the series, and the two slopes of the first-quadrant
         /// stretch, s₀/β₀ and (π/2 − s₀)/(π/2 − β₀).
         beta_zero_ship, beta_zero_series, stretch_low, stretch_high,
+        /// The reversed propeller's side force ([`crate::side_force::ReversedSideForce`]);
+        /// `side_on` is 0.0 without one, and its constants are then zero and never used.
+        side_on,
+        side_y1, side_y2, side_y3, side_y4, side_y5,
+        side_n1, side_n2, side_n3, side_n4, side_n5,
+        side_j_low, side_j_high, side_diameter, side_y_scale, side_n_scale, side_moment_x,
     }
 }
 
