@@ -654,3 +654,63 @@ fn the_speed_test_takes_the_common_options() {
     assert!(svg_text.starts_with("<svg") && svg_text.contains("steady"));
     assert!(std::fs::metadata(&mcap).unwrap().len() > 0);
 }
+
+#[test]
+fn shallow_water_widens_the_turn_and_is_refused_where_it_has_no_model() {
+    // KVLCC2, draught 20.8 m: deep water (≥ 4T) is the deep result to the bit, with the
+    // depth keys added; at h/T = 1.2 the tactical diameter grows (docs/physics.md §7.4).
+    let turn = |depth: Option<&str>| {
+        let mut args = vec![
+            "manoeuvre",
+            "turning",
+            "--ship",
+            "kvlcc2",
+            "--rudder",
+            "35",
+            "--json",
+        ];
+        if let Some(d) = depth {
+            args.extend(["--depth-m", d]);
+        }
+        json(&args)
+    };
+    let deep = turn(None);
+    let mut at_4t = turn(Some("83.2"));
+    assert_eq!(at_4t["depth_m"], 83.2);
+    assert_eq!(at_4t["h_over_t"], 4.0);
+    let obj = at_4t.as_object_mut().unwrap();
+    obj.remove("depth_m");
+    obj.remove("h_over_t");
+    assert_eq!(at_4t, deep, "4 x draught is deep water");
+    let shallow = turn(Some("24.96"));
+    let td = |v: &Value| v["tactical_diameter_m"].as_f64().unwrap();
+    assert!(
+        td(&shallow) > 1.5 * td(&deep),
+        "h/T 1.2: {} m against {} m deep",
+        td(&shallow),
+        td(&deep)
+    );
+    // Too shallow for the regressions, and a paper-family ship: refused, naming the option.
+    for (ship, depth, says) in [
+        ("kvlcc2", "20.0", "1.2"),
+        ("kvlcc2", "nan", "1.2"),
+        ("esso-osaka", "30", "paper"),
+    ] {
+        let out = wheelhouse(&[
+            "manoeuvre",
+            "turning",
+            "--ship",
+            ship,
+            "--rudder",
+            "35",
+            "--depth-m",
+            depth,
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{ship} {depth}");
+        assert!(
+            err.contains("--depth-m") && err.contains(says),
+            "{ship} {depth}: {err}"
+        );
+    }
+}

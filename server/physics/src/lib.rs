@@ -37,6 +37,7 @@ mod non_finite;
 pub mod paper;
 pub mod propeller;
 pub mod reference;
+pub mod shallow_water;
 pub mod spec;
 pub mod standard;
 pub mod state;

@@ -107,6 +107,12 @@ pub struct Common {
     /// Degrees true the current sets toward.
     #[arg(long, value_name = "DEG", default_value_t = 0.0)]
     current_toward: f64,
+    /// Water depth, m (default: deep water). Below 4 × draught the MMG standard model's
+    /// hull, wake, thrust-deduction and flow-straightening coefficients take the Kijima-type
+    /// shallow-water factors (docs/physics.md §7.4); `--json` adds depth_m and h_over_t.
+    /// At least 1.2 × draught; the paper family has no shallow-water correction yet.
+    #[arg(long, value_name = "M")]
+    depth_m: Option<f64>,
 }
 
 #[derive(Debug, Clone, clap::Args)]
@@ -138,46 +144,54 @@ pub fn run(cmd: ManoeuvreCommand) -> anyhow::Result<()> {
                 .svg
                 .as_ref()
                 .map(|_| charts::turning_svg(&run, &result));
-            finish(&output, &run, svg_text, &result, &result.imo, || {
-                let l = result.length_m;
-                vec![
-                    (
-                        "advance",
-                        format!("{:.3} m  ({:.4} L)", result.advance_m, result.advance_m / l),
-                    ),
-                    (
-                        "transfer",
-                        format!(
-                            "{:.3} m  ({:.4} L)",
-                            result.transfer_m,
-                            result.transfer_m / l
+            finish(
+                &output,
+                depth_keys(&common, &run),
+                &run,
+                svg_text,
+                &result,
+                &result.imo,
+                || {
+                    let l = result.length_m;
+                    vec![
+                        (
+                            "advance",
+                            format!("{:.3} m  ({:.4} L)", result.advance_m, result.advance_m / l),
                         ),
-                    ),
-                    (
-                        "tactical diameter",
-                        format!(
-                            "{:.3} m  ({:.4} L)",
-                            result.tactical_diameter_m,
-                            result.tactical_diameter_m / l
+                        (
+                            "transfer",
+                            format!(
+                                "{:.3} m  ({:.4} L)",
+                                result.transfer_m,
+                                result.transfer_m / l
+                            ),
                         ),
-                    ),
-                    (
-                        "steady turning diameter",
-                        format!(
-                            "{:.3} m  ({:.4} L)",
-                            result.steady_turning_diameter_m,
-                            result.steady_turning_diameter_m / l
+                        (
+                            "tactical diameter",
+                            format!(
+                                "{:.3} m  ({:.4} L)",
+                                result.tactical_diameter_m,
+                                result.tactical_diameter_m / l
+                            ),
                         ),
-                    ),
-                    (
-                        "steady speed ratio U/U0",
-                        format!("{:.4}", result.steady_speed_ratio),
-                    ),
-                    ("time to 90°", format!("{:.2} s", result.time_to_90_s)),
-                    ("approach", approach(&result.approach_speed_mps, result.rps)),
-                    ("measured at", result.reference_point.to_owned()),
-                ]
-            })
+                        (
+                            "steady turning diameter",
+                            format!(
+                                "{:.3} m  ({:.4} L)",
+                                result.steady_turning_diameter_m,
+                                result.steady_turning_diameter_m / l
+                            ),
+                        ),
+                        (
+                            "steady speed ratio U/U0",
+                            format!("{:.4}", result.steady_speed_ratio),
+                        ),
+                        ("time to 90°", format!("{:.2} s", result.time_to_90_s)),
+                        ("approach", approach(&result.approach_speed_mps, result.rps)),
+                        ("measured at", result.reference_point.to_owned()),
+                    ]
+                },
+            )
         }
         ManoeuvreCommand::Zigzag {
             common,
@@ -192,28 +206,36 @@ pub fn run(cmd: ManoeuvreCommand) -> anyhow::Result<()> {
                 .svg
                 .as_ref()
                 .map(|_| charts::zigzag_svg(&run, &result));
-            finish(&output, &run, svg_text, &result, &result.imo, || {
-                vec![
-                    (
-                        "first overshoot",
-                        format!("{:.2}°", result.first_overshoot_deg),
-                    ),
-                    (
-                        "second overshoot",
-                        format!("{:.2}°", result.second_overshoot_deg),
-                    ),
-                    (
-                        "initial turning time",
-                        format!("{:.2} s", result.initial_turning_time_s),
-                    ),
-                    (
-                        "time to first overshoot",
-                        format!("{:.2} s", result.time_to_first_overshoot_s),
-                    ),
-                    ("approach", approach(&result.approach_speed_mps, result.rps)),
-                    ("measured at", result.reference_point.to_owned()),
-                ]
-            })
+            finish(
+                &output,
+                depth_keys(&common, &run),
+                &run,
+                svg_text,
+                &result,
+                &result.imo,
+                || {
+                    vec![
+                        (
+                            "first overshoot",
+                            format!("{:.2}°", result.first_overshoot_deg),
+                        ),
+                        (
+                            "second overshoot",
+                            format!("{:.2}°", result.second_overshoot_deg),
+                        ),
+                        (
+                            "initial turning time",
+                            format!("{:.2} s", result.initial_turning_time_s),
+                        ),
+                        (
+                            "time to first overshoot",
+                            format!("{:.2} s", result.time_to_first_overshoot_s),
+                        ),
+                        ("approach", approach(&result.approach_speed_mps, result.rps)),
+                        ("measured at", result.reference_point.to_owned()),
+                    ]
+                },
+            )
         }
         ManoeuvreCommand::Stopping {
             common,
@@ -226,60 +248,68 @@ pub fn run(cmd: ManoeuvreCommand) -> anyhow::Result<()> {
                 .svg
                 .as_ref()
                 .map(|_| charts::stopping_svg(&run, &result));
-            finish(&output, &run, svg_text, &result, &result.imo, || {
-                let l = result.length_m;
-                vec![
-                    (
-                        "track reach",
-                        format!(
-                            "{:.2} m  ({:.3} L)",
-                            result.track_reach_m,
-                            result.track_reach_m / l
+            finish(
+                &output,
+                depth_keys(&common, &run),
+                &run,
+                svg_text,
+                &result,
+                &result.imo,
+                || {
+                    let l = result.length_m;
+                    vec![
+                        (
+                            "track reach",
+                            format!(
+                                "{:.2} m  ({:.3} L)",
+                                result.track_reach_m,
+                                result.track_reach_m / l
+                            ),
                         ),
-                    ),
-                    (
-                        "head reach",
-                        format!(
-                            "{:.2} m  ({:.3} L)",
-                            result.head_reach_m,
-                            result.head_reach_m / l
+                        (
+                            "head reach",
+                            format!(
+                                "{:.2} m  ({:.3} L)",
+                                result.head_reach_m,
+                                result.head_reach_m / l
+                            ),
                         ),
-                    ),
-                    (
-                        "lateral deviation",
-                        format!("{:.2} m", result.lateral_deviation_m),
-                    ),
-                    ("stopping time", format!("{:.1} s", result.stopping_time_s)),
-                    (
-                        "heading change",
-                        format!("{:+.2}°", result.heading_change_deg),
-                    ),
-                    ("astern revolutions", format!("{} rps", result.rps_astern)),
-                    ("shaft stopped", seconds(result.shaft_stopped_s)),
-                    ("full astern reached", seconds(result.full_astern_s)),
-                    ("approach", approach(&result.approach_speed_mps, result.rps)),
-                ]
-                .into_iter()
-                .chain(
-                    // Only a ship with an engine reversal sequence fires astern.
-                    result
-                        .astern_firing_s
-                        .map(|t| ("firing astern", format!("{t:.1} s"))),
-                )
-                .chain(result.experience.as_ref().map(|e| {
-                    (
-                        "published experience",
-                        format!(
-                            "head reach {}–{} L ({}): {}",
-                            e.head_reach_min_l,
-                            e.head_reach_max_l,
-                            e.source,
-                            if e.within { "within" } else { "outside" }
+                        (
+                            "lateral deviation",
+                            format!("{:.2} m", result.lateral_deviation_m),
                         ),
+                        ("stopping time", format!("{:.1} s", result.stopping_time_s)),
+                        (
+                            "heading change",
+                            format!("{:+.2}°", result.heading_change_deg),
+                        ),
+                        ("astern revolutions", format!("{} rps", result.rps_astern)),
+                        ("shaft stopped", seconds(result.shaft_stopped_s)),
+                        ("full astern reached", seconds(result.full_astern_s)),
+                        ("approach", approach(&result.approach_speed_mps, result.rps)),
+                    ]
+                    .into_iter()
+                    .chain(
+                        // Only a ship with an engine reversal sequence fires astern.
+                        result
+                            .astern_firing_s
+                            .map(|t| ("firing astern", format!("{t:.1} s"))),
                     )
-                }))
-                .collect()
-            })
+                    .chain(result.experience.as_ref().map(|e| {
+                        (
+                            "published experience",
+                            format!(
+                                "head reach {}–{} L ({}): {}",
+                                e.head_reach_min_l,
+                                e.head_reach_max_l,
+                                e.source,
+                                if e.within { "within" } else { "outside" }
+                            ),
+                        )
+                    }))
+                    .collect()
+                },
+            )
         }
         ManoeuvreCommand::Speed { common, output } => {
             let (model, cond) = setup(&common)?;
@@ -294,7 +324,7 @@ pub fn run(cmd: ManoeuvreCommand) -> anyhow::Result<()> {
                 .map(|_| charts::speed_svg(&run, &result));
             write_files(&output, &run, svg_text)?;
             if output.json {
-                println!("{}", serde_json::to_string(&result)?);
+                println!("{}", with_depth(&result, depth_keys(&common, &run))?);
             } else {
                 let r = &result;
                 println!(
@@ -317,7 +347,15 @@ pub fn run(cmd: ManoeuvreCommand) -> anyhow::Result<()> {
 fn setup(
     common: &Common,
 ) -> anyhow::Result<(std::sync::Arc<crate::physics::ShipModel>, Conditions)> {
-    let model = registry(common.ships_dir.as_ref())?.resolve(&common.ship)?;
+    let mut model = registry(common.ships_dir.as_ref())?.resolve(&common.ship)?;
+    if let Some(depth_m) = common.depth_m {
+        let spec = crate::physics::shallow_water::in_depth(&model.spec, depth_m, "--depth-m")
+            .map_err(|e| anyhow::anyhow!("{}: {}", e.key, e.reason))?;
+        model = std::sync::Arc::new(
+            crate::physics::ShipModel::new(spec)
+                .map_err(|e| anyhow::anyhow!("--depth-m: {}: {}", e.key, e.reason))?,
+        );
+    }
     let cond = Conditions {
         rps: common.rps,
         approach: common.approach,
@@ -377,9 +415,30 @@ fn warn_approach(model: &crate::physics::ShipModel, cond: &Conditions) {
     }
 }
 
+/// `depth_m` and `h_over_t` for the JSON, when a depth was given.
+fn depth_keys(common: &Common, run: &Run) -> Option<(f64, f64)> {
+    common
+        .depth_m
+        .map(|d| (d, d / run.model.spec.particulars.draught_m))
+}
+
+/// `result` as JSON, with the depth keys after its own when there are some.
+fn with_depth<T: Serialize>(result: &T, depth: Option<(f64, f64)>) -> anyhow::Result<String> {
+    let Some((depth_m, h_over_t)) = depth else {
+        return Ok(serde_json::to_string(result)?);
+    };
+    let mut value = serde_json::to_value(result)?;
+    if let Some(map) = value.as_object_mut() {
+        map.insert("depth_m".into(), depth_m.into());
+        map.insert("h_over_t".into(), h_over_t.into());
+    }
+    Ok(serde_json::to_string(&value)?)
+}
+
 /// Writes the requested files and prints the result.
 fn finish<T: Serialize>(
     output: &Output,
+    depth: Option<(f64, f64)>,
     run: &Run,
     svg_text: Option<String>,
     result: &T,
@@ -388,13 +447,18 @@ fn finish<T: Serialize>(
 ) -> anyhow::Result<()> {
     write_files(output, run, svg_text)?;
     if output.json {
-        println!("{}", serde_json::to_string(result)?);
+        println!("{}", with_depth(result, depth)?);
         return Ok(());
     }
     println!("{} ({})", run.model.spec.name, run.model.id());
     let k = &run.approach.keys;
     let shown = k.approach_drift_deg != 0.0 || k.approach_rudder_deg != 0.0 || !k.approach_steady;
-    for (name, value) in rows().into_iter().chain(shown.then(|| approach_row(k))) {
+    let depth_row = depth.map(|(d, h_t)| ("water depth", format!("{d} m (h/T {h_t:.3})")));
+    for (name, value) in rows()
+        .into_iter()
+        .chain(shown.then(|| approach_row(k)))
+        .chain(depth_row)
+    {
         println!("  {name:<24} {value}");
     }
     if imo.is_empty() {
