@@ -4,8 +4,10 @@
 //!   the one set of rules every request passes, whichever transport brought it
 //!   (`decode`, `validate`, `helm_command`).
 //! - [`frame`]: what the loop hands every sink after each tick.
-//! - `session`: the ships and the orders waiting for the next tick boundary, in parts
-//!   that own their data (roster, pilots, outbox, surroundings, the instructor's clock).
+//! - `session`: the ships and the orders waiting for the next tick boundary: `Session`
+//!   (take requests → apply → step → emit) over parts that own their data (the inbox of
+//!   accepted actions, the roster, the pilots, the surroundings, the charted waters, the
+//!   instructor's clock, the cluster's clock changes, the outbox).
 //! - `tick_loop`: the thread that advances the session on the clock.
 //! - `settings`: the `[session]` table (tick rate, step, origin, ownership, limits).
 //! - `clock`: the session's clock (pause, time scale, tick rate) and the sim time it

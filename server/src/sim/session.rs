@@ -2,37 +2,47 @@
 //!
 //! Requests are answered the moment they arrive (validated against the session as it will
 //! be once everything already accepted has been applied) but change nothing until the
-//! next tick boundary, where they are applied in arrival order. That split is what makes
-//! a run reproducible from its recorded orders: the physics only ever sees a change at a
-//! tick, in a known order. A rejected request leaves no trace but its record.
+//! next tick boundary, where they are applied in a fixed order (by kind, then as they
+//! arrived). That split is what makes a run reproducible from its recorded orders: the
+//! physics only ever sees a change at a tick, in a known order. A rejected request leaves
+//! no trace but its record.
 //!
-//! [`Session`] reads as its cycle: take a request ([`Session::handle`]: check it, queue an
-//! action) → at the tick, apply the actions → step the fleet and the piloted ships →
-//! emit the frame. The data it cycles over live in parts that own them:
+//! [`Session`] reads as its cycle: take a request ([`Session::handle`]: check it, answer
+//! it, queue an action) → at the tick ([`Session::advance`]) apply the actions → step the
+//! fleet and the piloted ships → emit the frame. This file holds that cycle and the
+//! methods that accept each kind of request; the data it cycles over live in parts that
+//! own them, each passed explicitly to what changes it:
 //!
+//! - `requests`: which method answers which [`Request`] from a transport.
+//! - `orders`: a helm or autopilot order's telegraph, checks and record.
+//! - `inbox`: the actions accepted for the next tick boundary, and the ticks done.
 //! - `action`: what an accepted request leaves for the tick boundary, and its applying.
 //! - `roster`: the ships now (the fleet and its entries, by id) and as planned.
-//! - `stepping`: one tick's step of every ship, each part it needs passed explicitly.
+//! - `stepping`: one tick's step of every ship, each part it needs passed explicitly; new
+//!   and piloted ships are masked out of the fleet's batch (`frozen` only means failed).
 //! - `pilots`: the autopilot and the scripted manoeuvres, behind one `Pilot` trait.
 //! - `surroundings`: the wind and current field, its spec, whether it changed.
 //! - `charted`: the chart in force and the contacts (groundings, collisions, CPA/TCPA).
 //! - `outbox`: what the next frame reports besides the states.
-//! - `training`: the instructor's clock and placing; the autopilot order's checks.
+//! - `training`: the instructor's clock and placing a ship.
 //! - `cluster`: clock changes scheduled across the processes of one session.
 
 use std::sync::Arc;
 
 use client_proto::{
-    CreateShip, HelmAck, HelmOrder, HelmRecord, ManoeuvreSpec, ManoeuvreStatus, OrderSource,
-    PlaceShip, ScheduledClockChange, ShipState, SimStatus, SimUpdate, Telegraph,
+    CreateShip, HelmAck, HelmOrder, ManoeuvreSpec, ManoeuvreStatus, OrderSource, PlaceShip,
+    ScheduledClockChange, ShipState, SimStatus, SimUpdate, Telegraph,
 };
 
 mod action;
 // The chart and the contacts (issue 21).
 mod charted;
 mod cluster;
+mod inbox;
+mod orders;
 mod outbox;
 mod pilots;
+mod requests;
 mod roster;
 mod stepping;
 mod surroundings;
@@ -43,11 +53,13 @@ mod training;
 use action::Action;
 use charted::Waters;
 use cluster::Cluster;
+use inbox::Inbox;
+use orders::Received;
 use outbox::{At, Outbox};
 use pilots::Pilots;
-use roster::Roster;
+use roster::{unknown_ship, Roster};
 use surroundings::Surroundings;
-use training::{InstructorClock, Ticks};
+use training::InstructorClock;
 
 pub use charted::chart_error;
 pub use cluster::{ClusterLink, Retime};
@@ -55,7 +67,7 @@ pub use cluster::{ClusterLink, Retime};
 use super::clock::SimClock;
 use super::geo::SessionPlane;
 use super::manoeuvres::check_spec;
-use super::request::validate::check_helm;
+use super::request::validate::AutopilotHeading;
 use super::schedule::TickSchedule;
 use super::settings::{SessionSettings, SettingError};
 use super::snapshot::Orders;
@@ -64,7 +76,6 @@ use crate::physics::{self, EnvironmentSpec, ShipModel};
 use crate::ships::ShipRegistry;
 use crate::sim::frame::TickFrame;
 use crate::sim::request::messages::Request;
-use crate::wall_time::unix_ms_now;
 
 /// The author of what the session does by itself (configuration, scenario, replay), and
 /// of everything when no tokens are configured: the open principal's name.
@@ -91,15 +102,13 @@ pub struct Session {
     cluster: Cluster,
     /// What the next frame reports besides the states.
     outbox: Outbox,
-    /// Accepted changes, in arrival order, for the next tick boundary.
-    pending: Vec<Action>,
-    /// The last tick produced, `None` before the first frame.
-    produced: Option<u64>,
-    /// The first frame's tick: 0, or the running session's tick this process joined at.
-    first_tick: u64,
+    /// Accepted changes for the next tick boundary, and the ticks done.
+    inbox: Inbox,
 }
 
 impl Session {
+    /// An empty session on `settings` (checked here, so a bad `[session]` table stops the
+    /// start), with the ship models of `registry`.
     pub fn new(
         settings: &SessionSettings,
         registry: Arc<ShipRegistry>,
@@ -118,48 +127,35 @@ impl Session {
             clock: InstructorClock::new(SimClock::new(&schedule, settings.tick_hz)),
             cluster: Cluster::default(),
             outbox: Outbox::default(),
-            pending: Vec::new(),
-            produced: None,
-            first_tick: 0,
+            inbox: Inbox::default(),
         })
     }
 
+    /// The tick rate and integrator step the session was set up with.
     pub fn schedule(&self) -> &TickSchedule {
         &self.schedule
     }
 
+    /// This process's name among the processes of the session.
     pub fn process_id(&self) -> &str {
         &self.process_id
     }
 
+    /// The session's clock as it stands (changed only through the instructor's clock).
     pub fn clock(&self) -> &SimClock {
         self.clock.clock()
     }
 
     /// The tick whose frame will show what is accepted now.
     pub fn next_tick(&self) -> u64 {
-        self.produced.map_or(self.first_tick, |t| t + 1)
-    }
-
-    /// The last tick completed, during which requests arriving now are received.
-    fn current_tick(&self) -> u64 {
-        self.produced.unwrap_or(self.first_tick)
+        self.inbox.next_tick()
     }
 
     /// The next tick and its sim time at the end (the start's, before the first frame).
     fn next_at(&self) -> At {
         At {
-            tick: self.next_tick(),
-            sim_time_s: self.clock.next_sim_time_s(self.produced.is_some()),
-        }
-    }
-
-    /// Where the session is between ticks, for a clock change.
-    fn ticks(&self) -> Ticks {
-        Ticks {
-            current: self.current_tick(),
-            next: self.next_tick(),
-            started: self.produced.is_some(),
+            tick: self.inbox.next_tick(),
+            sim_time_s: self.clock.next_sim_time_s(self.inbox.started()),
         }
     }
 
@@ -168,106 +164,15 @@ impl Session {
         self.roster.planned_count()
     }
 
+    /// The clock as `GET /api/v1/sim` shows it, as of the last tick completed.
     pub fn sim_status(&self) -> SimStatus {
-        self.clock().status(self.current_tick())
+        self.clock().status(self.inbox.current_tick())
     }
 
-    /// Answers a request from a transport.
+    /// Takes a request from a transport: checks it, answers it, and queues what it
+    /// changes for the next tick (`requests`: which method answers which request).
     pub fn handle(&mut self, req: Request) {
-        match req {
-            Request::CreateShip { req, author, reply } => {
-                let _ = reply.send(self.create_by(req, &author));
-            }
-            Request::RemoveShip { id, author, reply } => {
-                let _ = reply.send(self.remove_by(&id, &author));
-            }
-            Request::Helm {
-                id,
-                order,
-                telegraph,
-                source,
-                reply,
-            } => {
-                let acknowledged = reply.is_some();
-                let result = self.helm_with(&id, order, telegraph, source, acknowledged);
-                if let Some(reply) = reply {
-                    let _ = reply.send(result);
-                }
-            }
-            Request::SetEnvironment {
-                environment,
-                source,
-                author,
-                reply,
-            } => {
-                let result = super::wire::environment_spec(&environment)
-                    .and_then(|spec| self.set_environment_by(spec, &author));
-                if let Err(e) = &result {
-                    tracing::warn!(?source, error = %e.body.error.message, "environment rejected");
-                }
-                if let Some(reply) = reply {
-                    let _ = reply.send(result);
-                }
-            }
-            Request::Sim {
-                update,
-                author,
-                reply,
-            } => {
-                let result = match update {
-                    None => Ok(self.sim_status()),
-                    Some(update) => self.update_clock(&update, &author),
-                };
-                let _ = reply.send(result);
-            }
-            Request::ScheduledClockChange { change } => self.schedule_clock_change(change),
-            Request::PlaceShip {
-                id,
-                place,
-                author,
-                reply,
-            } => {
-                let _ = reply.send(self.place(id, place, author));
-            }
-            Request::Autopilot {
-                id,
-                heading_deg,
-                rps,
-                telegraph,
-                source,
-                reply,
-            } => {
-                let acknowledged = reply.is_some();
-                let result =
-                    self.engage_with(&id, heading_deg, rps, telegraph, source, acknowledged);
-                if let Some(reply) = reply {
-                    let _ = reply.send(result);
-                }
-            }
-            Request::StartManoeuvre {
-                id,
-                spec,
-                author,
-                reply,
-            } => {
-                let _ = reply.send(self.start_manoeuvre(&id, spec, &author));
-            }
-            Request::Manoeuvre {
-                id,
-                mid,
-                cancel,
-                reply,
-            } => {
-                let _ = reply.send(self.manoeuvre(&id, &mid, cancel));
-            }
-            Request::SetChart {
-                chart,
-                author,
-                reply,
-            } => {
-                let _ = reply.send(Ok(self.set_chart_by(chart, &author)));
-            }
-        }
+        requests::answer(self, req);
     }
 
     /// The chart in force.
@@ -283,11 +188,10 @@ impl Session {
 
     /// Accepts a chart for the next tick; the reply is that tick.
     pub fn set_chart_by(&mut self, chart: Arc<crate::chart::Chart>, author: &str) -> u64 {
-        self.pending.push(Action::SetChart {
+        self.inbox.push(Action::SetChart {
             chart,
             author: author.to_owned(),
-        });
-        self.next_tick()
+        })
     }
 
     /// The latest CPA/TCPA table.
@@ -315,11 +219,10 @@ impl Session {
         if let Err((field, reason)) = spec.validate() {
             return Err(ApiError::new(422, "out_of_range", reason, Some(&field)));
         }
-        self.pending.push(Action::SetEnvironment {
+        Ok(self.inbox.push(Action::SetEnvironment {
             spec,
             author: author.to_owned(),
-        });
-        Ok(self.next_tick())
+        }))
     }
 
     /// Accepts a new ship given by the session itself (configuration, scenario, tests).
@@ -347,7 +250,7 @@ impl Session {
             self.roster
                 .admit(&req, &model, &self.plane, self.env.field(), at)?;
         self.roster.plan_create(id.clone(), model.clone());
-        self.pending.push(Action::Create {
+        self.inbox.push(Action::Create {
             id,
             model,
             state,
@@ -368,7 +271,7 @@ impl Session {
     ) -> Result<(), ApiError> {
         self.roster.check_exact(&id)?;
         self.roster.plan_create(id.clone(), model.clone());
-        self.pending.push(Action::Create {
+        self.inbox.push(Action::Create {
             id,
             model,
             state,
@@ -389,7 +292,7 @@ impl Session {
         if !self.roster.plan_remove(id) {
             return Err(unknown_ship(id));
         }
-        self.pending.push(Action::Remove {
+        self.inbox.push(Action::Remove {
             id: id.to_owned(),
             author: author.to_owned(),
         });
@@ -424,95 +327,33 @@ impl Session {
         if !client_proto::is_valid_ship_id(id) {
             return Err(unknown_ship(id));
         }
-        let (order, resolved) = self.resolve_telegraph(id, order, telegraph);
-        let checked = resolved.and_then(|()| self.check_order(id, &order));
-        let applied_tick =
-            self.record_order(id, order, telegraph, source, acknowledged, checked)?;
-        self.pending.push(Action::Helm {
-            id: id.to_owned(),
-            order,
-        });
-        Ok(HelmAck {
-            id: id.to_owned(),
-            order: client_proto::HelmCommand {
-                telegraph,
-                ..order.into()
-            },
-            applied_tick,
-        })
-    }
-
-    /// `order` with the revolutions of `telegraph` (if given) on ship `id`'s engine, and
-    /// whether that could be resolved.
-    fn resolve_telegraph(
-        &self,
-        id: &str,
-        order: HelmOrder,
-        telegraph: Option<Telegraph>,
-    ) -> (HelmOrder, Result<(), ApiError>) {
-        let Some(t) = telegraph else {
-            return (order, Ok(()));
-        };
-        let rps = self
-            .roster
-            .planned(id)
-            .ok_or_else(|| unknown_ship(id))
-            .and_then(|model| super::wire::telegraph_rps(model, t));
-        match rps {
-            Ok(rps) => (
-                HelmOrder {
-                    rps: Some(rps),
-                    ..order
-                },
-                Ok(()),
-            ),
-            Err(e) => (order, Err(e)),
-        }
-    }
-
-    fn check_order(&self, id: &str, order: &HelmOrder) -> Result<(), ApiError> {
-        let model = self.roster.planned(id).ok_or_else(|| unknown_ship(id))?;
-        if self.roster.is_frozen(id) {
-            return Err(ApiError::new(
-                409,
-                "ship_frozen",
-                format!(
-                    "ship {id:?} is frozen (its physics produced a non-finite state) and \
-                     takes no more orders"
-                ),
-                None,
-            ));
-        }
-        check_helm(order, model)
-    }
-
-    /// Records an order as received, accepted (`checked` is `Ok`) or not: the tick it
-    /// applies at, or the rejection. A rejection nobody waits to hear of (`acknowledged`
-    /// false) is also an `order_rejected` event.
-    fn record_order(
-        &mut self,
-        id: &str,
-        order: HelmOrder,
-        telegraph: Option<Telegraph>,
-        source: OrderSource,
-        acknowledged: bool,
-        checked: Result<(), ApiError>,
-    ) -> Result<u64, ApiError> {
-        let applied_tick = self.next_tick();
-        let record = HelmRecord {
-            id: id.to_owned(),
-            source,
+        let mut received = Received {
+            id,
             order,
             telegraph,
-            accepted: checked.is_ok(),
-            error: checked.as_ref().err().map(|e| e.body.error.clone()),
-            received_tick: self.current_tick(),
-            applied_tick: checked.is_ok().then_some(applied_tick),
-            sim_time_s: self.clock().sim_time_s(),
-            wall_time_unix_ms: unix_ms_now(),
+            source,
+            acknowledged,
         };
-        self.outbox.order(record, applied_tick, acknowledged);
-        checked.map(|()| applied_tick)
+        let checked = received
+            .resolve_telegraph(&self.roster)
+            .and_then(|()| orders::check_helm_order(&self.roster, id, &received.order));
+        let applied_tick = self.record(&received, checked)?;
+        self.inbox.push(Action::Helm {
+            id: id.to_owned(),
+            order: received.order,
+        });
+        Ok(received.ack(None, applied_tick))
+    }
+
+    /// Records an order as received, accepted (`checked` is `Ok`: the answer is the tick
+    /// it applies at) or not.
+    fn record(
+        &mut self,
+        received: &Received,
+        checked: Result<(), ApiError>,
+    ) -> Result<u64, ApiError> {
+        let (ticks, sim_time_s) = (self.inbox.ticks(), self.clock().sim_time_s());
+        received.record(checked, ticks, sim_time_s, &mut self.outbox)
     }
 
     /// Pause, resume, time scale and tick rate, in force from the next tick (or, with
@@ -522,7 +363,7 @@ impl Session {
         update: &SimUpdate,
         author: &str,
     ) -> Result<SimStatus, ApiError> {
-        let ticks = self.ticks();
+        let ticks = self.inbox.ticks();
         self.cluster.update(
             &mut self.clock,
             update,
@@ -541,8 +382,7 @@ impl Session {
     /// Makes this session's first frame tick `tick` of a session already running, with
     /// `clock` (from [`SimClock::joined`]). Only before the first frame.
     pub fn start_at(&mut self, tick: u64, clock: SimClock) {
-        debug_assert!(self.produced.is_none(), "start_at after the first frame");
-        self.first_tick = tick;
+        self.inbox.start_at(tick);
         self.clock.start_from(clock);
     }
 
@@ -559,18 +399,18 @@ impl Session {
     /// A clock change announced by another process.
     pub fn schedule_clock_change(&mut self, change: ScheduledClockChange) {
         self.cluster
-            .schedule(self.clock.clock(), change, self.next_tick());
+            .schedule(self.clock.clock(), change, self.inbox.next_tick());
     }
 
     /// Whether a scheduled clock change is due before the next tick runs.
     pub fn clock_change_due(&self) -> bool {
-        self.cluster.due(self.next_tick())
+        self.cluster.due(self.inbox.next_tick())
     }
 
     /// Applies the first scheduled clock change if it is due (recording it like an
     /// immediate one, with the tick it took effect at).
     pub fn take_due_clock_change(&mut self) -> Option<Retime> {
-        let ticks = self.ticks();
+        let ticks = self.inbox.ticks();
         self.cluster
             .apply_due(&mut self.clock, ticks, &mut self.outbox)
     }
@@ -584,12 +424,12 @@ impl Session {
             .clone();
         let full_ahead = self.roster.full_ahead_speed(&model);
         training::check_place(&id, &model, &place, full_ahead)?;
-        self.pending.push(Action::Place { id, place, author });
-        Ok(self.next_tick())
+        Ok(self.inbox.push(Action::Place { id, place, author }))
     }
 
     /// Accepts the autopilot on `heading_deg` for ship `id` at the next tick, and records
-    /// it like any order, accepted or not.
+    /// it like any order, accepted or not. The heading is checked as a transport's is
+    /// ([`AutopilotHeading`]): this is the way in for orders that come from a recording.
     pub fn engage(
         &mut self,
         id: &str,
@@ -598,14 +438,16 @@ impl Session {
         source: OrderSource,
         acknowledged: bool,
     ) -> Result<HelmAck, ApiError> {
-        self.engage_with(id, heading_deg, rps, None, source, acknowledged)
+        let heading = AutopilotHeading::new(heading_deg)?;
+        self.engage_with(id, heading, rps, None, source, acknowledged)
     }
 
-    /// [`Session::engage`], with the revolutions given as a telegraph position.
-    pub fn engage_with(
+    /// [`Session::engage`] on a checked heading, with the revolutions given as a telegraph
+    /// position.
+    fn engage_with(
         &mut self,
         id: &str,
-        heading_deg: f64,
+        heading: AutopilotHeading,
         rps: Option<f64>,
         telegraph: Option<Telegraph>,
         source: OrderSource,
@@ -615,26 +457,24 @@ impl Session {
             rudder_deg: None,
             rps,
         };
-        let (order, resolved) = self.resolve_telegraph(id, order, telegraph);
-        let checked = resolved
-            .and_then(|()| training::check_autopilot(&self.roster, id, heading_deg, order.rps));
-        let applied_tick =
-            self.record_order(id, order, telegraph, source, acknowledged, checked)?;
-        self.pending.push(Action::Engage {
+        let mut received = Received {
+            id,
+            order,
+            telegraph,
+            source,
+            acknowledged,
+        };
+        let checked = received
+            .resolve_telegraph(&self.roster)
+            .and_then(|()| orders::check_autopilot(&self.roster, id, received.order.rps));
+        let applied_tick = self.record(&received, checked)?;
+        self.inbox.push(Action::Engage {
             id: id.to_owned(),
-            heading_deg,
-            rps: order.rps,
+            heading_deg: heading.deg(),
+            rps: received.order.rps,
         });
         // The ack carries the command as accepted: the autopilot's heading with it.
-        Ok(HelmAck {
-            id: id.to_owned(),
-            order: client_proto::HelmCommand {
-                heading_deg: Some(heading_deg),
-                telegraph,
-                ..order.into()
-            },
-            applied_tick,
-        })
+        Ok(received.ack(Some(heading.deg()), applied_tick))
     }
 
     /// Accepts a scripted manoeuvre on ship `id`, starting at the next tick.
@@ -654,7 +494,7 @@ impl Session {
         let status = self
             .pilots
             .add_manoeuvre(id, spec, model, at, author, &mut self.outbox);
-        self.pending.push(Action::StartManoeuvre {
+        self.inbox.push(Action::StartManoeuvre {
             mid: status.id.clone(),
         });
         Ok(status)
@@ -677,10 +517,7 @@ impl Session {
     /// frame of the new tick.
     pub fn advance(&mut self, wall_time_unix_ms: u64, last: bool) -> TickFrame {
         let at = self.next_at();
-        let mut pending = std::mem::take(&mut self.pending);
-        // Stable: actions of one kind keep their order of arrival.
-        pending.sort_by_key(Action::rank);
-        for action in pending {
+        for action in self.inbox.take() {
             action.apply(
                 at,
                 action::Parts {
@@ -694,7 +531,7 @@ impl Session {
             );
         }
         self.roster.applied();
-        if self.produced.is_some() {
+        if self.inbox.started() {
             stepping::step(
                 at.tick,
                 &mut self.roster,
@@ -713,7 +550,7 @@ impl Session {
             );
         }
         self.roster.tick_done();
-        self.produced = Some(at.tick);
+        self.inbox.produced(at.tick);
         self.emit(at.tick, wall_time_unix_ms, last)
     }
 
@@ -722,7 +559,7 @@ impl Session {
         let sim_time_s = self.clock().sim_time_s();
         let drained = self.outbox.drain();
         let (chart_changed, cpa_fresh) = self.waters.take_fresh();
-        let waters = &self.waters;
+        let (pilots, waters) = (&self.pilots, &self.waters);
         TickFrame {
             tick,
             sim_time_s,
@@ -731,7 +568,7 @@ impl Session {
                 (tick, sim_time_s, wall_time_unix_ms),
                 self.env.field(),
                 &self.plane,
-                &self.pilots,
+                |id| pilots.autopilot_status(id),
                 |id| waters.is_aground(id),
             ),
             helm: drained.helm,
@@ -747,15 +584,4 @@ impl Session {
             cpa_fresh,
         }
     }
-
-    /// Gives ship `id` a speed whose forces overflow, so that its next step is not finite.
-    #[cfg(test)]
-    fn overspeed_for_test(&mut self, id: &str) {
-        let i = self.roster.index_of(id).expect("a ship of the test");
-        self.roster.fleet_mut().states[i].u_mps = 1e200;
-    }
-}
-
-fn unknown_ship(id: &str) -> ApiError {
-    ApiError::new(404, "unknown_ship", format!("no ship with id {id:?}"), None)
 }

@@ -3,13 +3,16 @@
 //! The same body — `{"rudder_deg", "rps"}` for the helm, or `{"heading_deg", "rps"?}` for
 //! the heading-hold autopilot — arrives over HTTP and Zenoh, so the rule that turns it
 //! into a [`Request`] lives here once: a rudder order and a heading exclude each other (a
-//! rudder order disengages the autopilot), and so do a telegraph position and `rps`;
-//! anything else is the loop's to validate.
+//! rudder order disengages the autopilot), and so do a telegraph position and `rps`.
+//! The autopilot's heading is checked here too, and only here: an [`AutopilotHeading`]
+//! can only be made in [0, 360), so the session takes it as given. Anything that needs
+//! the ship (its limits, whether it exists) is the session's to check.
 
 use client_proto::{HelmAck, HelmCommand, HelmOrder, OrderSource};
 
 use crate::error::ApiError;
 use crate::sim::request::messages::{Reply, Request};
+use crate::sim::request::validate::AutopilotHeading;
 
 /// The request for `command` on ship `id`.
 pub fn helm_request(
@@ -19,17 +22,8 @@ pub fn helm_request(
     reply: Option<Reply<HelmAck>>,
 ) -> Result<Request, ApiError> {
     // A value that is wrong by itself is named before a combination that is: a heading
-    // outside [0, 360) whatever else the order holds (the loop checks it again).
-    if let Some(h) = command.heading_deg {
-        if !(0.0..360.0).contains(&h) {
-            return Err(ApiError::new(
-                422,
-                "invalid_field",
-                format!("heading_deg = {h} must be in [0, 360)"),
-                Some("heading_deg"),
-            ));
-        }
-    }
+    // outside [0, 360) whatever else the order holds.
+    let heading = command.heading_deg.map(AutopilotHeading::new).transpose()?;
     if command.telegraph.is_some() && command.rps.is_some() {
         return Err(ApiError::new(
             422,
@@ -40,8 +34,8 @@ pub fn helm_request(
         ));
     }
     let telegraph = command.telegraph;
-    match command.heading_deg {
-        Some(heading_deg) => {
+    match heading {
+        Some(heading) => {
             if command.rudder_deg.is_some() {
                 return Err(ApiError::new(
                     422,
@@ -53,7 +47,7 @@ pub fn helm_request(
             }
             Ok(Request::Autopilot {
                 id,
-                heading_deg,
+                heading,
                 rps: command.rps,
                 telegraph,
                 source,
@@ -87,7 +81,7 @@ mod tests {
         let req = helm_request("a".into(), heading, OrderSource::Zenoh, None).unwrap();
         assert!(matches!(
             req,
-            Request::Autopilot { heading_deg, rps: Some(r), .. } if heading_deg == 90.0 && r == 1.5
+            Request::Autopilot { heading, rps: Some(r), .. } if heading.deg() == 90.0 && r == 1.5
         ));
         let both = HelmCommand {
             rudder_deg: Some(5.0),

@@ -10,6 +10,7 @@ use client_proto::{
 };
 use tokio::sync::oneshot;
 
+use super::validate::AutopilotHeading;
 use crate::error::ApiError;
 
 pub type Reply<T> = oneshot::Sender<Result<T, ApiError>>;
@@ -73,11 +74,12 @@ pub enum Request {
         author: String,
         reply: Reply<u64>,
     },
-    /// Engages the heading-hold autopilot on `heading_deg` (with a revolutions order if
+    /// Engages the heading-hold autopilot on `heading` (with a revolutions order if
     /// `rps` is set) at the next tick.
     Autopilot {
         id: String,
-        heading_deg: f64,
+        /// Checked in [0, 360) where the request was made.
+        heading: AutopilotHeading,
         rps: Option<f64>,
         telegraph: Option<client_proto::Telegraph>,
         source: OrderSource,

@@ -67,6 +67,34 @@ fn check_rps(rps: f64, model: &ShipModel) -> Result<(), ApiError> {
     Ok(())
 }
 
+/// The heading an autopilot order sets, degrees true: in [0, 360), or it cannot be
+/// made. The one check of it, wherever the order comes from (a transport's helm body in
+/// [`helm_request`](super::helm_command::helm_request), a recording through
+/// `Session::engage`): the session takes the value as checked. Its refusal is the one a
+/// helm body has always had (422 `invalid_field`, field `heading_deg`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AutopilotHeading(f64);
+
+impl AutopilotHeading {
+    /// `heading_deg` if it is in [0, 360) (not NaN); a 422 naming `heading_deg` if not.
+    pub fn new(heading_deg: f64) -> Result<Self, ApiError> {
+        if !(0.0..360.0).contains(&heading_deg) {
+            return Err(ApiError::new(
+                422,
+                "invalid_field",
+                format!("heading_deg = {heading_deg} must be in [0, 360)"),
+                Some("heading_deg"),
+            ));
+        }
+        Ok(AutopilotHeading(heading_deg))
+    }
+
+    /// The heading, degrees true.
+    pub fn deg(self) -> f64 {
+        self.0
+    }
+}
+
 /// A ship id chosen by the client.
 pub fn check_ship_id(id: &str) -> Result<(), ApiError> {
     if !client_proto::is_valid_ship_id(id) {

@@ -17,8 +17,8 @@ use std::time::Duration;
 use client_proto::{ScheduledClockChange, SimStatus, SimUpdate};
 use tokio::sync::mpsc;
 
-use super::outbox::Outbox;
-use super::training::{InstructorClock, Ticks};
+use super::outbox::{Outbox, Ticks};
+use super::training::InstructorClock;
 use crate::error::ApiError;
 use crate::sim::clock::SimClock;
 use crate::wall_time::unix_ns_now;

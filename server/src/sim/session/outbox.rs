@@ -15,6 +15,17 @@ pub(super) struct At {
     pub sim_time_s: f64,
 }
 
+/// Where the session is between two ticks (when a request arrives, a clock changes).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Ticks {
+    /// The last tick completed (during which the change is received).
+    pub current: u64,
+    /// The tick whose frame will show the change.
+    pub next: u64,
+    /// Whether a frame is out yet.
+    pub started: bool,
+}
+
 /// The records waiting for the next frame.
 #[derive(Debug, Default)]
 pub(super) struct Outbox {

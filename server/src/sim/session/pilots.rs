@@ -16,22 +16,12 @@ use client_proto::{AutopilotStatus, HelmOrder, HelmRecord, ManoeuvreSpec, Manoeu
 use client_proto::{OrderSource, SessionEventKind};
 
 use super::outbox::{At, Outbox};
-use super::roster::{Roster, ShipEntry};
+use super::roster::{Helm, Roster, ShipEntry};
 use crate::error::ApiError;
-use crate::physics::{rk4_step, Controls, EnvironmentField, ShipModel, ShipState};
+use crate::physics::{rk4_step, EnvironmentField, ShipModel};
 use crate::sim::autopilot::Autopilot;
 use crate::sim::manoeuvres::{LiveManoeuvre, Order};
-use crate::sim::snapshot::Orders;
 use crate::wall_time::unix_ms_now;
-
-/// What a pilot steers: one ship, for one integrator step.
-pub(super) struct Helm<'a> {
-    pub model: &'a ShipModel,
-    pub state: &'a mut ShipState,
-    pub controls: &'a mut Controls,
-    /// The orders frames show for the ship.
-    pub orders: &'a mut Orders,
-}
 
 /// How a pilot's step went.
 #[derive(Debug)]

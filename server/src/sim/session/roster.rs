@@ -11,10 +11,9 @@
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::sync::Arc;
 
-use client_proto::{CreateShip, ShipState, ShipStatus};
+use client_proto::{AutopilotStatus, CreateShip, ShipState, ShipStatus};
 
 use super::outbox::At;
-use super::pilots::{Helm, Pilots};
 use crate::error::ApiError;
 use crate::physics::{
     self, equilibrium::steady_surge_speed, Controls, EnvironmentField, Fleet, ShipModel,
@@ -37,6 +36,16 @@ pub(super) struct ShipEntry {
     /// Created since the last tick: shown unstepped in its first frame.
     pub fresh: bool,
     pub orders: Orders,
+}
+
+/// One ship's model, state, controls and displayed orders, borrowed together: what a
+/// pilot steers for one integrator step, and what an order or a placing changes.
+pub(super) struct Helm<'a> {
+    pub model: &'a ShipModel,
+    pub state: &'a mut physics::ShipState,
+    pub controls: &'a mut Controls,
+    /// The orders frames show for the ship.
+    pub orders: &'a mut Orders,
 }
 
 /// The ships of the session, now and as planned.
@@ -333,14 +342,14 @@ impl Roster {
     }
 
     /// The states of the ships at `(tick, sim time, wall time)`, ordered by id, in the
-    /// surroundings `field`, positioned on `plane`, with their autopilots from `pilots`;
-    /// `aground` tells the ships held aground.
+    /// surroundings `field`, positioned on `plane`; `autopilot` tells what a ship's
+    /// autopilot holds, if one steers it, and `aground` the ships held aground.
     pub fn states(
         &self,
         (tick, sim_time_s, wall_time_unix_ms): (u64, f64, u64),
         field: &EnvironmentField,
         plane: &SessionPlane,
-        pilots: &Pilots,
+        autopilot: impl Fn(&str) -> Option<AutopilotStatus>,
         aground: impl Fn(&str) -> bool,
     ) -> Vec<ShipState> {
         let wind = field.wind_at(sim_time_s);
@@ -371,11 +380,17 @@ impl Roster {
                     &env,
                     plane,
                 );
-                if let Some(status) = pilots.autopilot_status(&ship.id) {
+                if let Some(status) = autopilot(&ship.id) {
                     wire.autopilot = status;
                 }
                 wire
             })
             .collect()
     }
+}
+
+/// The answer to a request for a ship the session does not have (or will not have, once
+/// the accepted requests are applied).
+pub(super) fn unknown_ship(id: &str) -> ApiError {
+    ApiError::new(404, "unknown_ship", format!("no ship with id {id:?}"), None)
 }

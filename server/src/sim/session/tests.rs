@@ -1,7 +1,7 @@
 //! The session's core cycle: requests checked at once, applied at the tick, frames.
 
 use super::*;
-use client_proto::{SessionEvent, ShipEventKind, ShipStatus};
+use client_proto::{HelmRecord, SessionEvent, ShipEventKind, ShipStatus};
 
 fn session() -> Session {
     Session::new(
@@ -17,6 +17,12 @@ fn ship(id: &str) -> CreateShip {
         model: "esso-osaka-3m".into(),
         ..Default::default()
     }
+}
+
+/// Gives ship `id` a speed whose forces overflow, so that its next step is not finite.
+fn overspeed(s: &mut Session, id: &str) {
+    let i = s.roster.index_of(id).expect("a ship of the test");
+    s.roster.fleet_mut().states[i].u_mps = 1e200;
 }
 
 fn state<'a>(frame: &'a TickFrame, id: &str) -> Option<&'a ShipState> {
@@ -255,7 +261,7 @@ fn a_frozen_ship_is_reported_and_the_others_go_on() {
         .unwrap();
     }
     s.advance(0, false);
-    s.overspeed_for_test("a");
+    overspeed(&mut s, "a");
     let f = s.advance(0, false);
     assert_eq!(state(&f, "a").unwrap().status, ShipStatus::Frozen);
     assert_eq!(state(&f, "b").unwrap().status, ShipStatus::Ok);

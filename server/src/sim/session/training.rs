@@ -1,5 +1,5 @@
 //! The instructor's controls: the session's clock (pause, time scale, tick rate) and
-//! placing a ship; and the checks of a trainee's autopilot order.
+//! placing a ship.
 //!
 //! Everything here follows the session's rule: a request is checked and answered at
 //! once, and changes the ships only at the next tick boundary (the clock excepted:
@@ -7,28 +7,15 @@
 //! that tick). The clock changes only through [`InstructorClock`], so that every change
 //! becomes a recorded session event.
 
-use client_proto::{HelmOrder, PlaceShip, SessionEventKind, SimStatus, SimUpdate};
+use client_proto::{PlaceShip, SessionEventKind, SimStatus, SimUpdate};
 
-use super::outbox::{At, Outbox};
-use super::pilots::Helm;
-use super::roster::Roster;
-use super::unknown_ship;
+use super::outbox::{At, Outbox, Ticks};
+use super::roster::Helm;
 use crate::error::ApiError;
 use crate::physics::ShipModel;
 use crate::sim::clock::SimClock;
 use crate::sim::geo::SessionPlane;
-use crate::sim::request::validate::{check_create, check_helm};
-
-/// Where the session is between two ticks when its clock changes.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Ticks {
-    /// The last tick completed (during which the change is received).
-    pub current: u64,
-    /// The tick whose frame will show the change.
-    pub next: u64,
-    /// Whether a frame is out yet.
-    pub started: bool,
-}
+use crate::sim::request::validate::check_create;
 
 /// The session's clock, and whether it changed since the tick loop last looked.
 #[derive(Debug)]
@@ -186,43 +173,4 @@ pub(super) fn place(ship: Helm<'_>, place: &PlaceShip, plane: &SessionPlane) {
         ship.controls.rps_order = rps;
         ship.orders.rps = rps;
     }
-}
-
-fn out_of_range(field: &str, message: String) -> ApiError {
-    ApiError::new(422, "out_of_range", message, Some(field))
-}
-
-/// An autopilot order for ship `id` of `roster`: a ship that takes orders, a heading in
-/// [0, 360) and revolutions within the engine's range.
-pub(super) fn check_autopilot(
-    roster: &Roster,
-    id: &str,
-    heading_deg: f64,
-    rps: Option<f64>,
-) -> Result<(), ApiError> {
-    let model = roster.planned(id).ok_or_else(|| unknown_ship(id))?;
-    if !(heading_deg.is_finite() && (0.0..360.0).contains(&heading_deg)) {
-        return Err(out_of_range(
-            "heading_deg",
-            format!("heading_deg = {heading_deg} must be in [0, 360)"),
-        ));
-    }
-    if let Some(rps) = rps {
-        check_helm(
-            &HelmOrder {
-                rudder_deg: None,
-                rps: Some(rps),
-            },
-            model,
-        )?;
-    }
-    if roster.is_frozen(id) {
-        return Err(ApiError::new(
-            409,
-            "ship_frozen",
-            format!("ship {id:?} is frozen and takes no more orders"),
-            None,
-        ));
-    }
-    Ok(())
 }
