@@ -1,6 +1,7 @@
 //! What the end-to-end suites share: the `wheelhouse` binary, a free loopback port, a
-//! scratch directory of their own, a server process started and stopped for them, and
-//! the rule for tests that need a tool from outside the repository (Python, Chromium).
+//! scratch directory of their own, a server process started and stopped for them, the
+//! clients a suite talks to a server with (HTTP, Zenoh), and the rule for tests that need
+//! a tool from outside the repository (Python, Chromium).
 //!
 //! Each file in `tests/tests/` is a crate of its own and uses this library as
 //! `wheelhouse_tests`, so there is one copy of each helper, not one per file.
@@ -9,6 +10,9 @@ pub mod chromium;
 
 use std::net::TcpListener;
 use std::path::PathBuf;
+use std::time::Duration;
+
+use wheelhouse::zenoh_io::{zenoh_config, ZenohSettings};
 
 /// target/debug/wheelhouse, next to this test's deps/ directory. `cargo test --workspace`
 /// builds it; run alone (`-p wheelhouse-tests`), build it first with
@@ -43,6 +47,28 @@ pub fn scratch_dir(suite: &str, name: &str) -> PathBuf {
     ));
     std::fs::create_dir_all(&dir).unwrap();
     dir
+}
+
+/// An HTTP client that gives up on a request after `patience`, so that a server that
+/// stops answering fails the test instead of hanging it.
+pub fn http_client(patience: Duration) -> reqwest::Client {
+    reqwest::Client::builder()
+        .timeout(patience)
+        .build()
+        .unwrap()
+}
+
+/// A Zenoh session in client mode, connected to a server's listener at `endpoint`
+/// (`tcp/127.0.0.1:PORT`), configured by the server's own rules (`zenoh_config`) so that
+/// a suite's station talks Zenoh the way a deployed one would.
+pub async fn zenoh_client(endpoint: &str) -> zenoh::Session {
+    let settings = ZenohSettings {
+        mode: "client".into(),
+        listen: vec![],
+        connect: vec![endpoint.to_owned()],
+        ..ZenohSettings::default()
+    };
+    zenoh::open(zenoh_config(&settings).unwrap()).await.unwrap()
 }
 
 /// A running server process, killed if the test ends (or fails) before it is stopped.

@@ -20,8 +20,7 @@ use wheelhouse::server;
 use wheelhouse::ships::ShipRegistry;
 use wheelhouse::sim::contacts::squat_m;
 use wheelhouse::sim::geo::SessionPlane;
-use wheelhouse::zenoh_io::{zenoh_config, ZenohSettings};
-use wheelhouse_tests::{free_port, scratch_dir};
+use wheelhouse_tests::{free_port, http_client, scratch_dir, zenoh_client};
 
 const PATIENCE: Duration = Duration::from_secs(60);
 const ORIGIN: (f64, f64) = (35.40, 139.80);
@@ -88,23 +87,10 @@ async fn groundings_and_collisions_reach_every_transport_and_verify() {
     config.ships = Vec::new();
     let running = server::start(config).await.expect("the server starts");
     let base = format!("http://{}/api/v1", running.http_addr);
-    let http = reqwest::Client::builder()
-        .timeout(PATIENCE)
-        .build()
-        .unwrap();
+    let http = http_client(PATIENCE);
 
     // Zenoh: every ship's events and CPA.
-    let client = zenoh::open(
-        zenoh_config(&ZenohSettings {
-            mode: "client".into(),
-            listen: vec![],
-            connect: vec![endpoint],
-            ..ZenohSettings::default()
-        })
-        .unwrap(),
-    )
-    .await
-    .unwrap();
+    let client = zenoh_client(&endpoint).await;
     let over_zenoh: Seen = Arc::default();
     let sink = over_zenoh.clone();
     let _events = client
@@ -367,10 +353,7 @@ async fn the_chart_is_put_and_got_with_its_own_limit() {
     config.ships = Vec::new();
     let running = server::start(config).await.expect("the server starts");
     let base = format!("http://{}/api/v1", running.http_addr);
-    let http = reqwest::Client::builder()
-        .timeout(PATIENCE)
-        .build()
-        .unwrap();
+    let http = http_client(PATIENCE);
     let put = |body: String| {
         let http = http.clone();
         let url = format!("{base}/chart");
@@ -494,10 +477,7 @@ async fn the_shipped_harbour_approach_starts_afloat_and_straying_grounds() {
     let registry = ShipRegistry::builtin();
     let running = server::start(config).await.expect("the server starts");
     let base = format!("http://{}/api/v1", running.http_addr);
-    let http = reqwest::Client::builder()
-        .timeout(PATIENCE)
-        .build()
-        .unwrap();
+    let http = http_client(PATIENCE);
     let boss = "instructor-test-token";
     let get = |id: &'static str| {
         let (http, url) = (http.clone(), format!("{base}/ships/{id}"));

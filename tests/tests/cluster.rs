@@ -15,7 +15,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::{json, Value};
 
-use wheelhouse_tests::{binary, free_port, scratch_dir, start_server, Server};
+use wheelhouse_tests::{binary, free_port, http_client, scratch_dir, start_server, Server};
 
 const PATIENCE: Duration = Duration::from_secs(60);
 
@@ -109,12 +109,7 @@ struct Http(reqwest::Client);
 
 impl Http {
     fn new() -> Self {
-        Http(
-            reqwest::Client::builder()
-                .timeout(Duration::from_secs(20))
-                .build()
-                .unwrap(),
-        )
+        Http(http_client(Duration::from_secs(20)))
     }
 
     async fn get(&self, url: String) -> (u16, Value) {

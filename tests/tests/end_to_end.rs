@@ -11,8 +11,7 @@ use client_proto::{HelmAck, ShipState};
 use serde_json::{json, Value};
 use wheelhouse::config::ServerConfig;
 use wheelhouse::server;
-use wheelhouse::zenoh_io::{zenoh_config, ZenohSettings};
-use wheelhouse_tests::free_port;
+use wheelhouse_tests::{free_port, http_client, zenoh_client};
 
 const PATIENCE: Duration = Duration::from_secs(30);
 const TICK_HZ: f64 = 20.0;
@@ -30,23 +29,10 @@ async fn steer_over_http_and_zenoh_then_read_the_recording() {
     config.ships = Vec::new();
     let running = server::start(config).await.expect("the server starts");
     let base = format!("http://{}", running.http_addr);
-    let http = reqwest::Client::builder()
-        .timeout(PATIENCE)
-        .build()
-        .unwrap();
+    let http = http_client(PATIENCE);
 
     // A client station on its own Zenoh session, watching every ship's state.
-    let client = zenoh::open(
-        zenoh_config(&ZenohSettings {
-            mode: "client".into(),
-            listen: vec![],
-            connect: vec![endpoint],
-            ..ZenohSettings::default()
-        })
-        .unwrap(),
-    )
-    .await
-    .unwrap();
+    let client = zenoh_client(&endpoint).await;
     let seen: Arc<Mutex<BTreeMap<String, Vec<ShipState>>>> = Arc::default();
     let sink = seen.clone();
     let _sub = client

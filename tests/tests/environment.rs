@@ -14,6 +14,7 @@ use wheelhouse::physics::{
 };
 use wheelhouse::server;
 use wheelhouse::ships::ShipRegistry;
+use wheelhouse_tests::{http_client, zenoh_client};
 
 fn model(id: &str) -> Arc<ShipModel> {
     ShipRegistry::builtin().get(id).unwrap()
@@ -225,10 +226,7 @@ async fn the_instructor_sets_the_environment_over_http() {
     }];
     let server = server::start(config).await.unwrap();
     let base = format!("http://{}", server.http_addr);
-    let client = reqwest::Client::builder()
-        .timeout(Duration::from_secs(30))
-        .build()
-        .unwrap();
+    let client = http_client(Duration::from_secs(30));
 
     let got: Value = client
         .get(format!("{base}/api/v1/environment"))
@@ -359,17 +357,7 @@ async fn the_environment_is_set_and_read_over_zenoh_too() {
     config.ships = Vec::new();
     let server = server::start(config).await.unwrap();
     let base = format!("http://{}", server.http_addr);
-    let client = zenoh::open(
-        wheelhouse::zenoh_io::zenoh_config(&wheelhouse::zenoh_io::ZenohSettings {
-            mode: "client".into(),
-            listen: vec![],
-            connect: vec![endpoint],
-            ..Default::default()
-        })
-        .unwrap(),
-    )
-    .await
-    .unwrap();
+    let client = zenoh_client(&endpoint).await;
     // Acknowledged: a get with the new environment as payload.
     let replies = client
         .get("wheelhouse/environment")

@@ -21,6 +21,7 @@ use serde_json::{json, Map, Value};
 use wheelhouse::config::{InitialShip, ServerConfig};
 use wheelhouse::http::openapi_document;
 use wheelhouse::server;
+use wheelhouse_tests::http_client;
 
 const BAD_CASES: u32 = 400;
 const GOOD_CASES: u32 = 150;
@@ -447,10 +448,7 @@ fn the_api_answers_generated_requests_as_its_document_says() {
     let server = rt.block_on(server::start(config)).unwrap();
     let h = Harness {
         base: format!("http://{}", server.http_addr),
-        http: reqwest::Client::builder()
-            .timeout(Duration::from_secs(30))
-            .build()
-            .unwrap(),
+        http: http_client(Duration::from_secs(30)),
     };
     let before = rt.block_on(h.snapshot());
 

@@ -10,7 +10,7 @@ use reqwest::{Method, StatusCode};
 use serde_json::{json, Value};
 use wheelhouse::config::{InitialShip, ServerConfig};
 use wheelhouse::server::{self, RunningServer};
-use wheelhouse_tests::free_port;
+use wheelhouse_tests::{free_port, http_client};
 
 /// Long enough for any tick-bound wait on a loaded machine, short enough to fail a hung
 /// test in reasonable time.
@@ -40,10 +40,7 @@ impl Api {
         Api {
             base: format!("http://{}", server.http_addr),
             server,
-            client: reqwest::Client::builder()
-                .timeout(PATIENCE)
-                .build()
-                .unwrap(),
+            client: http_client(PATIENCE),
         }
     }
 

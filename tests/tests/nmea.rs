@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 
 use serde_json::{json, Value};
 use tokio::io::AsyncReadExt;
-use wheelhouse_tests::{binary, free_port, scratch_dir, Server};
+use wheelhouse_tests::{binary, free_port, http_client, scratch_dir, Server};
 
 const DECODER: &str = include_str!("nmea_support/decode.py");
 
@@ -116,10 +116,7 @@ fn serve(args: &[&str]) -> Running {
 }
 
 fn client() -> reqwest::Client {
-    reqwest::Client::builder()
-        .timeout(Duration::from_secs(10))
-        .build()
-        .unwrap()
+    http_client(Duration::from_secs(10))
 }
 
 async fn call(

@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use serde_json::Value;
 use wheelhouse::config::ServerConfig;
 use wheelhouse::server;
-use wheelhouse_tests::scratch_dir;
+use wheelhouse_tests::{http_client, scratch_dir};
 
 const PATIENCE: Duration = Duration::from_secs(30);
 
@@ -33,10 +33,7 @@ async fn a_vanished_record_directory_fails_the_recording_not_the_session() {
     let dir = root.join("recordings");
     let server = server::start(config(&dir)).await.unwrap();
     let base = format!("http://{}", server.http_addr);
-    let http = reqwest::Client::builder()
-        .timeout(PATIENCE)
-        .build()
-        .unwrap();
+    let http = http_client(PATIENCE);
     tokio::time::sleep(Duration::from_millis(300)).await;
     std::fs::remove_dir_all(&root).unwrap();
 
@@ -100,10 +97,7 @@ async fn the_record_directory_cap_removes_the_oldest_recordings_first() {
     c.limits.record_dir_max_mb = 2;
     let server = server::start(c).await.unwrap();
     let base = format!("http://{}", server.http_addr);
-    let http = reqwest::Client::builder()
-        .timeout(PATIENCE)
-        .build()
-        .unwrap();
+    let http = http_client(PATIENCE);
     let deadline = Instant::now() + PATIENCE;
     let health = loop {
         let health = get(&http, format!("{base}/health")).await;

@@ -20,8 +20,7 @@ use tokio::io::{AsyncReadExt as _, AsyncWriteExt as _};
 use wheelhouse::access::{Role, TokenSpec};
 use wheelhouse::config::{InitialShip, ServerConfig};
 use wheelhouse::server::{self, RunningServer};
-use wheelhouse::zenoh_io::{zenoh_config, ZenohSettings};
-use wheelhouse_tests::free_port;
+use wheelhouse_tests::{free_port, http_client, zenoh_client};
 
 const TICK_HZ: f64 = 20.0;
 const PATIENCE: Duration = Duration::from_secs(30);
@@ -54,10 +53,7 @@ fn config(zenoh: bool) -> ServerConfig {
 }
 
 fn client() -> reqwest::Client {
-    reqwest::Client::builder()
-        .timeout(PATIENCE)
-        .build()
-        .unwrap()
+    http_client(PATIENCE)
 }
 
 async fn helm(http: &reqwest::Client, base: &str, id: &str, rudder: f64) -> (u16, Value) {
@@ -288,17 +284,7 @@ async fn a_helm_flood_over_both_transports_does_not_delay_the_other_ships() {
     let base = format!("http://{}", server.http_addr);
     let period_ms = 1000.0 / TICK_HZ;
 
-    let zenoh = zenoh::open(
-        zenoh_config(&ZenohSettings {
-            mode: "client".into(),
-            listen: vec![],
-            connect: vec![endpoint],
-            ..ZenohSettings::default()
-        })
-        .unwrap(),
-    )
-    .await
-    .unwrap();
+    let zenoh = zenoh_client(&endpoint).await;
     let seen: Seen = Arc::default();
     let recording = Arc::new(AtomicBool::new(false));
     let sink = seen.clone();
@@ -490,19 +476,7 @@ async fn a_stalled_zenoh_subscriber_blocks_neither_the_tick_nor_the_recorder() {
     let server = server::start(c).await.unwrap();
     let base = format!("http://{}", server.http_addr);
     let period_ms = 1000.0 / TICK_HZ;
-    let open = || async {
-        zenoh::open(
-            zenoh_config(&ZenohSettings {
-                mode: "client".into(),
-                listen: vec![],
-                connect: vec![endpoint.clone()],
-                ..ZenohSettings::default()
-            })
-            .unwrap(),
-        )
-        .await
-        .unwrap()
-    };
+    let open = || async { zenoh_client(&endpoint).await };
     let stalled = open().await;
     let healthy = open().await;
     let stall_s = 5.0;

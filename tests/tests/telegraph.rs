@@ -10,8 +10,7 @@ use serde_json::{json, Value};
 use wheelhouse::config::ServerConfig;
 use wheelhouse::replay::Recorded;
 use wheelhouse::server;
-use wheelhouse::zenoh_io::{zenoh_config, ZenohSettings};
-use wheelhouse_tests::{free_port, scratch_dir};
+use wheelhouse_tests::{free_port, http_client, scratch_dir, zenoh_client};
 
 const PATIENCE: Duration = Duration::from_secs(20);
 
@@ -33,10 +32,7 @@ async fn a_telegraph_order_over_http_and_zenoh() {
     config.ships = Vec::new();
     let running = server::start(config).await.expect("the server starts");
     let base = format!("http://{}/api/v1", running.http_addr);
-    let http = reqwest::Client::builder()
-        .timeout(PATIENCE)
-        .build()
-        .unwrap();
+    let http = http_client(PATIENCE);
 
     let models: Vec<ModelInfo> = http
         .get(format!("{base}/models"))
@@ -112,17 +108,7 @@ async fn a_telegraph_order_over_http_and_zenoh() {
     assert_eq!(v["order"]["rps"], rps_of(Telegraph::SlowAhead), "{v}");
 
     // Zenoh: an acknowledged order (a query) for full astern.
-    let client = zenoh::open(
-        zenoh_config(&ZenohSettings {
-            mode: "client".into(),
-            listen: vec![],
-            connect: vec![endpoint],
-            ..ZenohSettings::default()
-        })
-        .unwrap(),
-    )
-    .await
-    .unwrap();
+    let client = zenoh_client(&endpoint).await;
     let deadline = Instant::now() + PATIENCE;
     let zenoh_ack: HelmAck = loop {
         let replies = client

@@ -11,6 +11,7 @@ use wheelhouse::config::ServerConfig;
 use wheelhouse::manoeuvre::{zigzag, Conditions};
 use wheelhouse::server::{self, RunningServer};
 use wheelhouse::ships::ShipRegistry;
+use wheelhouse_tests::http_client;
 
 const PATIENCE: Duration = Duration::from_secs(60);
 
@@ -38,10 +39,7 @@ impl Api {
         Api {
             base: format!("http://{}", server.http_addr),
             server,
-            client: reqwest::Client::builder()
-                .timeout(PATIENCE)
-                .build()
-                .unwrap(),
+            client: http_client(PATIENCE),
             token: None,
         }
     }

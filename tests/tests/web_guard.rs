@@ -5,7 +5,7 @@
 //! without tokens is refused at start. The drive-by `fetch` is made by headless Chromium
 //! from a page served by a second loopback server on another port.
 
-use wheelhouse_tests::{binary, chromium};
+use wheelhouse_tests::{binary, chromium, http_client};
 
 use std::io::{Read, Write};
 use std::path::PathBuf;
@@ -47,10 +47,7 @@ impl Api {
         Api {
             base: format!("http://{}", server.http_addr),
             server,
-            client: reqwest::Client::builder()
-                .timeout(PATIENCE)
-                .build()
-                .unwrap(),
+            client: http_client(PATIENCE),
         }
     }
 

@@ -15,7 +15,7 @@ use serde_json::Value;
 use wheelhouse::config::{self, ServerConfig};
 use wheelhouse::server::{self, RunningServer};
 use wheelhouse::zenoh_io::{zenoh_config, ZenohSettings};
-use wheelhouse_tests::free_port;
+use wheelhouse_tests::{free_port, http_client};
 use zenoh::Session;
 
 const PATIENCE: Duration = Duration::from_secs(20);
@@ -85,10 +85,7 @@ async fn start(mut config: ServerConfig) -> Running {
     config.session.tick_hz = 20.0;
     let server = server::start(config).await.expect("the server starts");
     let base = format!("http://{}/api/v1", server.http_addr);
-    let http = reqwest::Client::builder()
-        .timeout(PATIENCE)
-        .build()
-        .unwrap();
+    let http = http_client(PATIENCE);
     Running {
         server,
         endpoint,
