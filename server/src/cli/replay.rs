@@ -145,6 +145,9 @@ fn verify(file: &std::path::Path, json: bool) -> anyhow::Result<()> {
             report.states_compared,
             report.lane_code
         );
+        if let Some(tick) = report.resumed_at_tick {
+            println!("the file starts at tick {tick} (a resumed session): verified from there");
+        }
     }
     match &report.first_difference {
         None => {

@@ -13,21 +13,26 @@
 //! by their bit patterns; the first difference is reported. The session's own code does
 //! the re-simulation, so what is checked is the server, not a copy of it.
 
+mod compare;
+mod inputs;
+
 use std::collections::{BTreeMap, HashMap};
 use std::sync::Arc;
 
 use anyhow::{anyhow, bail, Context as _};
-use client_proto::{HelmRecord, SessionEventKind, ShipEventKind, ShipState};
+use client_proto::ShipState;
 use serde::Serialize;
 
 use super::read::Recorded;
 use super::stream::{self, Decoded};
 use crate::physics::ShipModel;
 use crate::ships::ShipRegistry;
-use crate::sim::exact_record::CreatedShip;
 use crate::sim::session::Session;
 use crate::sim::version::{recorded_sim_version, SIM_VERSION, SIM_VERSION_KEY};
 use crate::sim::SessionSettings;
+use compare::compare_tick;
+pub use compare::first_field_difference;
+use inputs::{tick_inputs, HelmInput, TickInputs};
 
 /// The first state that differs.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -56,6 +61,9 @@ pub struct VerifyReport {
     /// The copy of the physics step that re-simulated (`avx2` or `portable`, see
     /// `WHEELHOUSE_LANE_CODE`): both give the same bits.
     pub lane_code: &'static str,
+    /// The first tick of a file that starts later than tick 0 (a `serve --resume`
+    /// continuation), verified from there.
+    pub resumed_at_tick: Option<u64>,
     /// Where and why reading stopped before the file's footer, if it did (a recording
     /// whose writer was killed verifies up to its last complete chunk).
     pub damage: Option<(u64, String)>,
@@ -67,73 +75,6 @@ impl VerifyReport {
     pub fn identical(&self) -> bool {
         self.first_difference.is_none()
     }
-}
-
-/// The inputs of one tick, applied before it is produced.
-#[derive(Default)]
-struct TickInputs<'a> {
-    creates: Vec<CreatedShip>,
-    environment: Option<&'a crate::physics::EnvironmentSpec>,
-    /// Helm orders and autopilot engagements, in the order they arrived (the order
-    /// of their records): the session applies them in that order.
-    helm: Vec<HelmInput<'a>>,
-    clock: Vec<client_proto::SimUpdate>,
-    removals: Vec<&'a str>,
-    /// A chart that came into force (its recorded attachment's text).
-    chart: Option<&'a [u8]>,
-    places: Vec<Place>,
-    starts: Vec<Start>,
-    /// Manoeuvres cancelled before the tick: (ship, manoeuvre id, author).
-    cancels: Vec<(String, String, String)>,
-}
-
-/// A helm order or an engagement of the autopilot.
-enum HelmInput<'a> {
-    Order(&'a HelmRecord),
-    Engage(Engage),
-}
-
-/// A `place_ship` action.
-#[derive(serde::Deserialize)]
-struct Place {
-    id: String,
-    place: client_proto::PlaceShip,
-    #[serde(skip)]
-    author: String,
-}
-
-/// An `autopilot` action (engaged).
-#[derive(serde::Deserialize)]
-struct Engage {
-    id: String,
-    heading_deg: f64,
-    rps: Option<f64>,
-}
-
-/// A `manoeuvre_started` action.
-#[derive(serde::Deserialize)]
-struct Start {
-    ship: String,
-    manoeuvre: String,
-    spec: client_proto::ManoeuvreSpec,
-    #[serde(skip)]
-    author: String,
-}
-
-/// A `manoeuvre_cancelled` action.
-#[derive(serde::Deserialize)]
-struct Cancel {
-    ship: String,
-    manoeuvre: String,
-}
-
-fn detail<T: serde::de::DeserializeOwned>(event: &client_proto::SessionEvent) -> anyhow::Result<T> {
-    serde_json::from_value(event.detail.clone()).with_context(|| {
-        format!(
-            "the {} action at tick {} (sim time {} s)",
-            event.kind, event.tick, event.sim_time_s
-        )
-    })
 }
 
 fn meta_f64(meta: &BTreeMap<String, String>, key: &str) -> anyhow::Result<f64> {
@@ -208,8 +149,29 @@ fn settings(rec: &Recorded) -> anyhow::Result<SessionSettings> {
         physics_threads: 1,
         max_ships: usize::MAX,
         environment: initial,
+        contacts: contact_settings(rec)?,
         ..SessionSettings::default()
     })
+}
+
+/// The session's `[session.contacts]` (what a collision does to the ships), from the
+/// effective settings the `wheelhouse.scenario` record holds: a session that stopped
+/// colliding ships must be re-simulated stopping them. Without the record (a file of
+/// `manoeuvre --mcap`) or the key (the defaults are not written) they are the defaults.
+fn contact_settings(rec: &Recorded) -> anyhow::Result<crate::sim::contacts::ContactSettings> {
+    let Some(text) = rec
+        .metadata(crate::recorder::SCENARIO_METADATA)
+        .and_then(|m| m.get("session"))
+    else {
+        return Ok(Default::default());
+    };
+    let session: serde_json::Value = serde_json::from_str(text)
+        .context("the wheelhouse.scenario metadata's session is not JSON")?;
+    match session.get("contacts") {
+        None => Ok(Default::default()),
+        Some(contacts) => serde_json::from_value(contacts.clone())
+            .context("the wheelhouse.scenario metadata's session.contacts"),
+    }
 }
 
 /// Re-simulates the recording at `path` and compares every state.
@@ -251,6 +213,7 @@ pub fn verify(path: &std::path::Path) -> anyhow::Result<VerifyReport> {
             autopilot_engagements: 0,
             manoeuvres: 0,
             lane_code: crate::physics::lanes::batch_step::lane_code(),
+            resumed_at_tick: None,
             damage: None,
             first_difference: None,
         },
@@ -281,6 +244,9 @@ pub fn verify(path: &std::path::Path) -> anyhow::Result<VerifyReport> {
                     state.tick,
                     next_tick
                 );
+            }
+            if !any {
+                next_tick = run.start(&state, inputs.keys().next().copied());
             }
             any = true;
             pending
@@ -313,124 +279,6 @@ pub fn verify(path: &std::path::Path) -> anyhow::Result<VerifyReport> {
     Ok(run.report)
 }
 
-/// The recorded inputs by the tick they take effect at.
-fn tick_inputs(rec: &Recorded) -> anyhow::Result<BTreeMap<u64, TickInputs<'_>>> {
-    let mut inputs: BTreeMap<u64, TickInputs> = BTreeMap::new();
-    // The autopilot engagements by tick and ship, until their orders are found.
-    let mut engages: BTreeMap<(u64, String), std::collections::VecDeque<Engage>> = BTreeMap::new();
-    for event in &rec.session_events {
-        match event.kind {
-            SessionEventKind::CreateShip => {
-                let created: CreatedShip = serde_json::from_value(event.detail.clone())
-                    .with_context(|| format!("create_ship event at tick {}", event.tick))?;
-                inputs.entry(event.tick).or_default().creates.push(created);
-            }
-            // Recorded on /session/environment, with the exact spec.
-            SessionEventKind::Environment => {}
-            // Recorded as an attachment with the exact text (below).
-            SessionEventKind::Chart => {}
-            // The removal itself is replayed from the ship's `removed` event below.
-            SessionEventKind::RemoveShip => {}
-            // No tick runs while the session is paused: the ticks either side are
-            // contiguous and nothing in the physics changes.
-            SessionEventKind::Pause | SessionEventKind::Resume => {}
-            // A new time scale changes the steps per tick: applied through the session's
-            // own clock, from the tick it took effect.
-            SessionEventKind::TimeScale => {
-                let number = |k: &str| event.detail.get(k).and_then(serde_json::Value::as_f64);
-                inputs
-                    .entry(event.tick)
-                    .or_default()
-                    .clock
-                    .push(client_proto::SimUpdate {
-                        paused: None,
-                        time_scale: number("time_scale"),
-                        tick_hz: number("tick_hz"),
-                    });
-            }
-            SessionEventKind::PlaceShip => {
-                let place = Place {
-                    author: event.author.clone(),
-                    ..detail(event)?
-                };
-                inputs.entry(event.tick).or_default().places.push(place);
-            }
-            SessionEventKind::Autopilot => {
-                let engage: Engage = detail(event)?;
-                engages
-                    .entry((event.tick, engage.id.clone()))
-                    .or_default()
-                    .push_back(engage);
-            }
-            SessionEventKind::ManoeuvreStarted => {
-                let start = Start {
-                    author: event.author.clone(),
-                    ..detail(event)?
-                };
-                inputs.entry(event.tick).or_default().starts.push(start);
-            }
-            SessionEventKind::ManoeuvreCancelled => {
-                let cancel: Cancel = detail(event)?;
-                inputs.entry(event.tick).or_default().cancels.push((
-                    cancel.ship,
-                    cancel.manoeuvre,
-                    event.author.clone(),
-                ));
-            }
-        }
-    }
-    for change in rec.environments.iter().filter(|e| e.tick > 0) {
-        inputs.entry(change.tick).or_default().environment = Some(&change.environment);
-    }
-    for attachment in &rec.attachments {
-        if let Some(tick) = crate::recorder::chart_attachment_tick(&attachment.name) {
-            inputs.entry(tick).or_default().chart = Some(&attachment.data);
-        }
-    }
-    // Each engaged autopilot was recorded as an order when it arrived (its revolutions,
-    // no rudder): at that place among the orders the engagement is applied, instead of
-    // the order.
-    for order in rec.helm.iter().filter(|h| h.accepted) {
-        let tick = order
-            .applied_tick
-            .ok_or_else(|| anyhow!("an accepted order for {} has no applied_tick", order.id))?;
-        let engage = engages
-            .get_mut(&(tick, order.id.clone()))
-            .filter(|_| order.order.rudder_deg.is_none())
-            .and_then(|waiting| {
-                let k = waiting
-                    .iter()
-                    .position(|e| e.rps.map(f64::to_bits) == order.order.rps.map(f64::to_bits))?;
-                waiting.remove(k)
-            });
-        let input = match engage {
-            Some(engage) => HelmInput::Engage(engage),
-            // A pilot's own order, given inside a tick: the re-simulated pilot gives it.
-            None if order.source == client_proto::OrderSource::Scenario => continue,
-            None => HelmInput::Order(order),
-        };
-        inputs.entry(tick).or_default().helm.push(input);
-    }
-    // An engagement whose order is not in the file: after that tick's orders.
-    for ((tick, _), waiting) in engages {
-        let helm = &mut inputs.entry(tick).or_default().helm;
-        helm.extend(waiting.into_iter().map(HelmInput::Engage));
-    }
-    for event in rec
-        .ship_events
-        .iter()
-        .filter(|e| e.kind == ShipEventKind::Removed)
-    {
-        inputs
-            .entry(event.tick)
-            .or_default()
-            .removals
-            .push(event.id.as_str());
-    }
-
-    Ok(inputs)
-}
-
 /// The re-simulation under way.
 struct Run {
     session: Session,
@@ -439,6 +287,24 @@ struct Run {
 }
 
 impl Run {
+    /// Where the re-simulation starts, given the first recorded state and the first tick
+    /// with an input: tick 0, or — for a file that starts later with nothing before it,
+    /// the continuation `serve --resume` writes — that state's tick, on the recorded
+    /// clock that ends the tick at that state's sim time (the resumed clock runs at 1×
+    /// on the recorded grid, as the live one does).
+    fn start(&mut self, first: &ShipState, first_input: Option<u64>) -> u64 {
+        let tick = first.tick;
+        if tick == 0 || first_input.is_some_and(|t| t < tick) {
+            return 0;
+        }
+        // A session's first frame is not stepped (it shows the ships as they entered),
+        // so the clock starts at that frame's sim time, as `serve --resume` starts it.
+        let resumed = self.session.clock().resumed_at(first.sim_time_s);
+        self.session.start_at(tick, resumed);
+        self.report.resumed_at_tick = Some(tick);
+        tick
+    }
+
     /// Applies the inputs of `tick`, produces it and compares it with `expected`;
     /// `false` once a difference is found (in the report).
     fn tick(
@@ -593,92 +459,4 @@ impl Run {
         report.states_compared += expected.len() as u64;
         Ok(true)
     }
-}
-
-fn compare_tick(
-    tick: u64,
-    expected: &BTreeMap<&str, &ShipState>,
-    produced: &BTreeMap<&str, &ShipState>,
-) -> Option<Difference> {
-    let missing = |ship: &str, recorded: &str, resimulated: &str| Difference {
-        tick,
-        ship: ship.to_owned(),
-        field: "presence".into(),
-        recorded: recorded.into(),
-        resimulated: resimulated.into(),
-    };
-    for (id, want) in expected {
-        let Some(got) = produced.get(id) else {
-            return Some(missing(id, "present", "absent"));
-        };
-        if let Some((field, a, b)) = first_field_difference(want, got) {
-            return Some(Difference {
-                tick,
-                ship: (*id).to_owned(),
-                field: field.into(),
-                recorded: a,
-                resimulated: b,
-            });
-        }
-    }
-    produced
-        .keys()
-        .find(|id| !expected.contains_key(*id))
-        .map(|id| missing(id, "absent", "present"))
-}
-
-/// The first field in which two states differ, f64s compared by their bits; the wall
-/// clock is not part of the simulation and is skipped.
-pub fn first_field_difference(
-    a: &ShipState,
-    b: &ShipState,
-) -> Option<(&'static str, String, String)> {
-    let floats = [
-        ("sim_time_s", a.sim_time_s, b.sim_time_s),
-        ("lat_deg", a.lat_deg, b.lat_deg),
-        ("lon_deg", a.lon_deg, b.lon_deg),
-        ("x_m", a.x_m, b.x_m),
-        ("y_m", a.y_m, b.y_m),
-        ("heading_deg", a.heading_deg, b.heading_deg),
-        ("u_mps", a.u_mps, b.u_mps),
-        ("v_mps", a.v_mps, b.v_mps),
-        ("r_degps", a.r_degps, b.r_degps),
-        ("speed_mps", a.speed_mps, b.speed_mps),
-        ("sog_kn", a.sog_kn, b.sog_kn),
-        ("cog_deg", a.cog_deg, b.cog_deg),
-        ("drift_deg", a.drift_deg, b.drift_deg),
-        ("stw_kn", a.stw_kn, b.stw_kn),
-        (
-            "apparent_wind_speed_mps",
-            a.apparent_wind_speed_mps,
-            b.apparent_wind_speed_mps,
-        ),
-        (
-            "apparent_wind_angle_deg",
-            a.apparent_wind_angle_deg,
-            b.apparent_wind_angle_deg,
-        ),
-        ("rudder_deg", a.rudder_deg, b.rudder_deg),
-        ("rudder_order_deg", a.rudder_order_deg, b.rudder_order_deg),
-        ("rps", a.rps, b.rps),
-        ("rps_order", a.rps_order, b.rps_order),
-    ];
-    let show = |x: f64| format!("{x:?} (0x{:016x})", x.to_bits());
-    if a.model != b.model {
-        return Some(("model", a.model.clone(), b.model.clone()));
-    }
-    if a.seq != b.seq {
-        return Some(("seq", a.seq.to_string(), b.seq.to_string()));
-    }
-    if a.status != b.status {
-        return Some((
-            "status",
-            format!("{:?}", a.status),
-            format!("{:?}", b.status),
-        ));
-    }
-    floats
-        .into_iter()
-        .find(|(_, x, y)| x.to_bits() != y.to_bits())
-        .map(|(field, x, y)| (field, show(x), show(y)))
 }
