@@ -240,8 +240,9 @@ impl Manoeuvre {
         }
         let (dx, dy) = (s.x_m - self.frame.x0, s.y_m - self.frame.y0);
         let (px, py) = {
-            // The previous sample in driver coordinates, from its frame coordinates.
-            let (sin, cos) = self.frame.psi0.sin_cos();
+            // The previous sample in driver coordinates, from its frame coordinates
+            // (`libm`: the same bits on every build, see `StartFrame::sample`).
+            let (sin, cos) = (libm::sin(self.frame.psi0), libm::cos(self.frame.psi0));
             let (x, y) = (self.prev.state.x_m, self.prev.state.y_m);
             (x * cos - y * sin, x * sin + y * cos)
         };

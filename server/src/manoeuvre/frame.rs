@@ -28,9 +28,10 @@ impl StartFrame {
     }
 
     /// `s` at driver time `t` as the offline run would have it: started at the origin,
-    /// heading north, at t = 0.
+    /// heading north, at t = 0. The rotation uses `libm`, not the platform's `sin_cos`,
+    /// so a live manoeuvre's figures are the same bits on every x86-64 build.
     pub fn sample(&self, t: f64, s: &ShipState, controls: Controls, distance_m: f64) -> Sample {
-        let (sin, cos) = self.psi0.sin_cos();
+        let (sin, cos) = (libm::sin(self.psi0), libm::cos(self.psi0));
         let (dx, dy) = (s.x_m - self.x0, s.y_m - self.y0);
         let mut state = *s;
         state.x_m = dx * cos + dy * sin;

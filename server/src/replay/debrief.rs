@@ -145,7 +145,7 @@ impl Builder {
                 if s.tick <= tick {
                     return;
                 }
-                t.distance_m += (s.x_m - x).hypot(s.y_m - y);
+                t.distance_m += libm::hypot(s.x_m - x, s.y_m - y);
                 if engaged {
                     t.autopilot_s += s.sim_time_s - time;
                 }
@@ -199,7 +199,7 @@ impl Builder {
                 if i == j {
                     continue;
                 }
-                let d = (xi - xj).hypot(yi - yj);
+                let d = libm::hypot(xi - xj, yi - yj);
                 if d > self.range_m {
                     continue;
                 }
