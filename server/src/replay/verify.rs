@@ -12,6 +12,11 @@
 //! Every recorded state is then compared with the re-simulated one field by field, f64s
 //! by their bit patterns; the first difference is reported. The session's own code does
 //! the re-simulation, so what is checked is the server, not a copy of it.
+//!
+//! The session keeps the recorded `[session.contacts]` (a collision that stopped two
+//! ships stops them again), and a `serve --resume` continuation starts at its first
+//! tick. Split in three so no part is long: `inputs` gathers what went in by tick,
+//! `compare` says what counts as the same state, this file runs the session between.
 
 mod compare;
 mod inputs;
