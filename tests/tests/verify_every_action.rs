@@ -295,7 +295,7 @@ async fn a_session_with_every_action_verifies_bit_for_bit() {
         json!({}),
     )
     .await;
-    send(
+    let turning = send(
         &http,
         Method::POST,
         manoeuvres.clone(),
@@ -311,6 +311,18 @@ async fn a_session_with_every_action_verifies_bit_for_bit() {
     )
     .await;
     pause().await;
+    let turning = turning["id"].as_str().unwrap();
+    let status = send(
+        &http,
+        Method::GET,
+        format!("{manoeuvres}/{turning}"),
+        json!({}),
+    )
+    .await;
+    assert_eq!(
+        status["state"], "cancelled",
+        "the helm order takes over: {status}"
+    );
     send(
         &http,
         Method::PUT,
