@@ -341,6 +341,7 @@ async fn start_nmea(
                 length_overall_m: p.length_overall_m.unwrap_or(p.length_m),
                 beam_m: p.beam_m,
                 draught_m: p.draught_m,
+                block_coefficient: crate::sim::contacts::block_coefficient(m),
             };
             (m.spec.id.clone(), hull)
         })

@@ -22,7 +22,7 @@ use super::ais::vdm::{self, Origin, SequenceIds};
 use super::fields::Utc;
 use super::identity::ShipIdentity;
 use super::plan::{Plan, Sentence};
-use super::{gnss, motion, steering, wind};
+use super::{depth, gnss, motion, steering, wind};
 
 /// What AIS type 5 says about a model's hull.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -30,12 +30,18 @@ pub struct Hull {
     pub length_overall_m: f64,
     pub beam_m: f64,
     pub draught_m: f64,
+    /// C_B = ∇ / (L B T), for the squat under the echo sounder.
+    pub block_coefficient: f64,
 }
 
 /// What the encoder needs besides the frame.
 pub trait Lookup {
     fn identity(&self, ship_id: &str) -> ShipIdentity;
     fn hull(&self, model: &str) -> Option<Hull>;
+    /// The chart's depth (tide included) at a position, if a chart in force gives one.
+    fn charted_depth_m(&self, _north_m: f64, _east_m: f64) -> Option<f64> {
+        None
+    }
 }
 
 /// AIS ship type "tanker, all ships of this type" (M.1371 table 53): both built-in
@@ -156,6 +162,9 @@ impl Encoder {
                     push(wind::mwv_relative(t, own));
                     push(wind::mwv_true(t, own));
                 }
+                Sentence::Dpt => push(lookup.hull(&own.model).and_then(|hull| {
+                    depth::dpt(t, own, &hull, lookup.charted_depth_m(own.x_m, own.y_m))
+                })),
             }
         }
         if self.plan.ais {
@@ -327,6 +336,7 @@ mod tests {
                 length_overall_m: 320.0,
                 beam_m: 58.0,
                 draught_m: 20.8,
+                block_coefficient: 0.81,
             })
         }
     }
@@ -537,6 +547,7 @@ mod tests {
                     length_overall_m: 333.0,
                     beam_m: 58.0,
                     draught_m: 20.8,
+                    block_coefficient: 0.81,
                 })
             }
         }

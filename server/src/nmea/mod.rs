@@ -5,7 +5,8 @@
 //! - [`framing`]: start character, checksum, the 82-character limit;
 //! - [`fields`]: latitude/longitude to 1/10 000 minute, UTC time and date, numbers;
 //! - [`gnss`] (RMC, GGA, VTG, ZDA), [`motion`] (HDT, ROT, VBW, VHW), [`steering`]
-//!   (RSA, RPM, ROR, HTD), [`wind`] (MWV relative and true);
+//!   (RSA, RPM, ROR, HTD), [`wind`] (MWV relative and true), [`depth`] (DPT, where the
+//!   chart gives a depth);
 //! - [`ais`]: message 1 and 5 payloads, armouring, `!AIVDM`/`!AIVDO` fragments, class A
 //!   reporting intervals;
 //! - [`identity`]: MMSI, name and call sign, given or derived.
@@ -18,6 +19,7 @@
 //! - `service`: the tick loop's sink, the sending task and the handle the HTTP API uses.
 
 pub mod ais;
+pub mod depth;
 pub mod encoder;
 pub mod fields;
 pub mod framing;

@@ -29,6 +29,8 @@ pub enum Sentence {
     Mwv,
     Ror,
     Htd,
+    /// Depth under the keel, where the chart gives a depth.
+    Dpt,
 }
 
 /// How often a sentence goes out.
@@ -40,7 +42,7 @@ pub enum Group {
 }
 
 impl Sentence {
-    pub const ALL: [Sentence; 13] = [
+    pub const ALL: [Sentence; 14] = [
         Sentence::Rmc,
         Sentence::Gga,
         Sentence::Vtg,
@@ -54,6 +56,7 @@ impl Sentence {
         Sentence::Mwv,
         Sentence::Ror,
         Sentence::Htd,
+        Sentence::Dpt,
     ];
 
     /// The default set: everything but the rudder order and autopilot sentences.
@@ -79,6 +82,7 @@ impl Sentence {
             Sentence::Mwv => "MWV",
             Sentence::Ror => "ROR",
             Sentence::Htd => "HTD",
+            Sentence::Dpt => "DPT",
         }
     }
 
@@ -90,6 +94,7 @@ impl Sentence {
             Sentence::Rsa | Sentence::Ror | Sentence::Htd => "AG",
             Sentence::Rpm => "ER",
             Sentence::Mwv => "WI",
+            Sentence::Dpt => "SD",
         }
     }
 
@@ -214,8 +219,7 @@ impl Plan {
                         bad(
                             "sentences",
                             format!(
-                                "{name:?} is not a sentence this server sends (known: {}; \
-                                 DPT waits for charted depths)",
+                                "{name:?} is not a sentence this server sends (known: {})",
                                 Sentence::ALL.map(Sentence::formatter).join(", ")
                             ),
                         )
@@ -309,8 +313,10 @@ mod tests {
     #[test]
     fn defaults() {
         let p = Plan::resolve(&spec()).unwrap();
-        assert_eq!(p.sentences.len(), 11);
+        assert_eq!(p.sentences.len(), 12);
         assert!(!p.sentences.contains(&Sentence::Ror));
+        assert!(p.sentences.contains(&Sentence::Dpt));
+        assert_eq!(p.talker(Sentence::Dpt), "SD");
         assert_eq!(p.rates_hz, [1.0, 10.0, 1.0]);
         assert_eq!(p.talker(Sentence::Hdt), "HE");
         assert_eq!(p.talker(Sentence::Rsa), "AG");
@@ -350,7 +356,7 @@ mod tests {
         );
         assert_eq!(
             field(NmeaOutputSpec {
-                sentences: Some(vec!["DPT".into()]),
+                sentences: Some(vec!["XDR".into()]),
                 ..spec()
             }),
             "sentences"

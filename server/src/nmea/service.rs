@@ -112,6 +112,28 @@ impl Lookup for Shared {
     }
 }
 
+/// The lookup for one frame: the shared identities and hulls, and the frame's chart for
+/// the echo sounder.
+struct FrameLookup<'a> {
+    shared: &'a Shared,
+    chart: Option<&'a crate::chart::Chart>,
+}
+
+impl Lookup for FrameLookup<'_> {
+    fn identity(&self, ship_id: &str) -> ShipIdentity {
+        self.shared.identity(ship_id)
+    }
+    fn hull(&self, model: &str) -> Option<Hull> {
+        self.shared.hull(model)
+    }
+    fn charted_depth_m(&self, north_m: f64, east_m: f64) -> Option<f64> {
+        match self.chart?.index.depth_at([north_m, east_m]) {
+            crate::chart::Depth::Charted(d) => Some(d),
+            _ => None,
+        }
+    }
+}
+
 /// The NMEA outputs of a server (cheap to clone).
 #[derive(Clone)]
 pub struct NmeaHandle {
@@ -170,12 +192,16 @@ impl Shared {
             frame.wall_time_unix_ms as i64 - libm::round(frame.sim_time_s * 1000.0) as i64
         });
         let utc_ms = epoch + libm::round(frame.sim_time_s * 1000.0) as i64;
+        let lookup = FrameLookup {
+            shared: self,
+            chart: frame.chart.as_deref(),
+        };
         for output in outputs.by_id.values_mut() {
             // A TCP client that has just connected gets every ship's static data first:
             // its first contact with them, which would otherwise wait for the next
             // 6-minute slot.
             if let Some(tcp) = output.tcp.as_ref().filter(|t| t.has_new_clients()) {
-                let greeting = output.encoder.static_reports(&frame.states, self);
+                let greeting = output.encoder.static_reports(&frame.states, &lookup);
                 if !greeting.is_empty() {
                     output.sent += greeting.iter().map(|b| b.len() as u64).sum::<u64>();
                     let bytes: Vec<u8> =
@@ -185,7 +211,7 @@ impl Shared {
             }
             let bundles = output
                 .encoder
-                .encode(frame.sim_time_s, utc_ms, &frame.states, self);
+                .encode(frame.sim_time_s, utc_ms, &frame.states, &lookup);
             if bundles.is_empty() {
                 continue;
             }

@@ -30,8 +30,13 @@ pub fn block_coefficient(model: &ShipModel) -> f64 {
 
 /// Barrass's open-water maximum squat, metres, at speed `speed_mps` through the water.
 pub fn squat_m(model: &ShipModel, speed_mps: f64) -> f64 {
+    barrass_squat_m(block_coefficient(model), speed_mps)
+}
+
+/// Barrass's open-water maximum squat C_B · V_k² / 100, metres.
+pub fn barrass_squat_m(block_coefficient: f64, speed_mps: f64) -> f64 {
     let vk = speed_mps / MPS_PER_KNOT;
-    block_coefficient(model) * vk * vk / 100.0
+    block_coefficient * vk * vk / 100.0
 }
 
 /// Why and where a ship grounded.

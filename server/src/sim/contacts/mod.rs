@@ -29,7 +29,7 @@ use crate::chart::Chart;
 use crate::physics::{ShipModel, ShipState};
 
 pub use cpa::{CpaEntry, CpaTable};
-pub use grounding::squat_m;
+pub use grounding::{barrass_squat_m, block_coefficient, squat_m};
 
 /// What the session does to two ships that collide.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
