@@ -16,9 +16,9 @@
 //!   session's contacts; [`geodesy`]: the WGS-84 mapping of the session plane to
 //!   latitude and longitude.
 //! - The transports, each talking to the session through typed messages only:
-//!   [`http`] (the JSON API, with its generated OpenAPI document), [`zenoh_io`],
-//!   `stations` (the bridge and instructor consoles in the browser, and their live
-//!   stream), `nmea` (NMEA 0183 and AIS for ECDIS and radar), `foxglove_live` (the
+//!   [`http`] (the JSON API, with its generated OpenAPI document, and under it
+//!   `http::stations`, the bridge and instructor consoles in the browser and their live
+//!   stream, which the API's router serves), [`zenoh_io`], `nmea` (NMEA 0183 and AIS for ECDIS and radar), `foxglove_live` (the
 //!   live Foxglove WebSocket view); `remote`: ships other processes of the session
 //!   own, as the HTTP API asks for them.
 //! - [`recorder`]: the MCAP recorder; [`replay`]: reading recordings back (replay, exact
@@ -62,6 +62,5 @@ mod nmea;
 mod remote;
 mod report;
 mod shard;
-mod stations;
 mod svg;
 mod wall_time;

@@ -238,7 +238,7 @@ pub async fn start_resumed(
     let recording = recorder.as_ref().map(|r| r.path().to_owned());
 
     // The browser stations' events, copied from every frame (issue 17).
-    let stations = crate::stations::StationsHub::new();
+    let stations = crate::http::stations::StationsHub::new();
     sinks.push(Box::new(stations.sink()));
 
     let requests = sim.requests();

@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use serde_json::{json, Value};
 use wheelhouse::config::{InitialShip, ServerConfig};
-use wheelhouse::manoeuvre::turning::turning;
+use wheelhouse::manoeuvre::drive::turning;
 use wheelhouse::manoeuvre::Conditions;
 use wheelhouse::physics::gust::GustSettings;
 use wheelhouse::physics::{

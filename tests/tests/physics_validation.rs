@@ -4,9 +4,9 @@
 
 use std::sync::Arc;
 
-use wheelhouse::manoeuvre::stopping::stopping;
-use wheelhouse::manoeuvre::turning::{turning, TurningResult};
-use wheelhouse::manoeuvre::zigzag::{zigzag, Side};
+use wheelhouse::manoeuvre::drive::{stopping, turning, zigzag};
+use wheelhouse::manoeuvre::turning::TurningResult;
+use wheelhouse::manoeuvre::zigzag::Side;
 use wheelhouse::manoeuvre::Conditions;
 use wheelhouse::physics::equilibrium::steady_surge_speed;
 use wheelhouse::physics::spec::Family;

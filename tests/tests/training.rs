@@ -219,7 +219,7 @@ async fn place_and_autopilot() {
 #[tokio::test]
 async fn a_live_zigzag_matches_the_offline_cli() {
     let model = ShipRegistry::builtin().get("esso-osaka-3m").unwrap();
-    let (offline, _) = zigzag::zigzag(
+    let (offline, _) = wheelhouse::manoeuvre::drive::zigzag(
         model.clone(),
         &Conditions::default(),
         10.0,

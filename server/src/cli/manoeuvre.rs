@@ -12,7 +12,7 @@ use crate::manoeuvre::imo::Criterion;
 use crate::manoeuvre::run::Run;
 use crate::manoeuvre::trace::to_csv;
 use crate::manoeuvre::zigzag::Side;
-use crate::manoeuvre::{charts, speed, stopping, turning, zigzag, ApproachMode, Conditions};
+use crate::manoeuvre::{charts, drive, speed, ApproachMode, Conditions};
 use crate::physics::{Controls, EnvironmentSpec, DEFAULT_DT_S};
 use crate::recorder::{RecorderSettings, Recording, SessionInfo};
 use crate::sim::frame::TickFrame;
@@ -139,7 +139,7 @@ pub fn run(cmd: ManoeuvreCommand) -> anyhow::Result<()> {
             output,
         } => {
             let (model, cond) = setup(&common)?;
-            let (result, run) = turning::turning(model, &cond, rudder)?;
+            let (result, run) = drive::turning(model, &cond, rudder)?;
             let svg_text = output
                 .svg
                 .as_ref()
@@ -201,7 +201,7 @@ pub fn run(cmd: ManoeuvreCommand) -> anyhow::Result<()> {
             output,
         } => {
             let (model, cond) = setup(&common)?;
-            let (result, run) = zigzag::zigzag(model, &cond, rudder, heading, first)?;
+            let (result, run) = drive::zigzag(model, &cond, rudder, heading, first)?;
             let svg_text = output
                 .svg
                 .as_ref()
@@ -243,7 +243,7 @@ pub fn run(cmd: ManoeuvreCommand) -> anyhow::Result<()> {
             output,
         } => {
             let (model, cond) = setup(&common)?;
-            let (result, run) = stopping::stopping(model, &cond, rps_astern)?;
+            let (result, run) = drive::stopping(model, &cond, rps_astern)?;
             let svg_text = output
                 .svg
                 .as_ref()

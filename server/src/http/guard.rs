@@ -29,7 +29,7 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use tower_http::cors::{AllowOrigin, CorsLayer};
 
-use crate::config::HttpSettings;
+use super::settings::HttpSettings;
 use crate::error::ApiError;
 
 /// Which `Host` and `Origin` values the server accepts.

@@ -22,8 +22,10 @@ mod info;
 mod manoeuvres;
 mod nmea;
 mod openapi;
+mod settings;
 mod ships;
 mod sim;
+pub(crate) mod stations;
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -45,6 +47,7 @@ pub use crate::sim::wire::model_info;
 pub use connections::{ClientAddr, LimitedListener};
 pub use guard::{cors_layer, validate as validate_web_settings, WebGuard};
 pub use openapi::document as openapi_document;
+pub use settings::{HttpSettings, DEFAULT_CHART_LIMIT_BYTES};
 
 /// A component's status for `/health` (the recorder's, say), read on each request.
 pub type StatusFn = Arc<dyn Fn() -> serde_json::Value + Send + Sync>;
@@ -75,7 +78,7 @@ pub struct ApiState {
     /// CORS for `[http] allowed_origins` (none: no CORS headers).
     pub cors: Option<tower_http::cors::CorsLayer>,
     /// The browser stations' events and fleet summary (issue 17).
-    pub stations: crate::stations::StationsHub,
+    pub stations: stations::StationsHub,
     /// The NMEA outputs (issue 18); `None`: not available (tests of the API alone).
     pub nmea: Option<crate::nmea::NmeaHandle>,
     // --- charted waters (issue 21) ---
@@ -110,12 +113,12 @@ impl ApiState {
             remote: None,
             guard: Arc::new(WebGuard::new(
                 std::net::SocketAddr::from(([127, 0, 0, 1], 0)),
-                &crate::config::HttpSettings::default(),
+                &HttpSettings::default(),
             )),
             cors: None,
-            stations: crate::stations::StationsHub::new(),
+            stations: stations::StationsHub::new(),
             nmea: None,
-            chart_limit: crate::config::DEFAULT_CHART_LIMIT_BYTES,
+            chart_limit: DEFAULT_CHART_LIMIT_BYTES,
             plane: crate::sim::SessionSettings::default().plane(),
         }
     }
@@ -154,13 +157,9 @@ pub fn routes() -> Vec<(&'static str, &'static str, MethodRouter<ApiState>)> {
         ("PUT", "/api/v1/environment", put(environment::put)),
         ("GET", "/api/v1/openapi.json", get(info::openapi)),
         // The browser stations' live data (issue 17).
-        ("GET", "/api/v1/stream", get(crate::stations::stream)),
-        ("GET", "/api/v1/fleet", get(crate::stations::fleet)),
-        (
-            "GET",
-            "/api/v1/stations",
-            get(crate::stations::stations_info),
-        ),
+        ("GET", "/api/v1/stream", get(stations::stream)),
+        ("GET", "/api/v1/fleet", get(stations::fleet)),
+        ("GET", "/api/v1/stations", get(stations::stations_info)),
         // NMEA 0183 / AIS outputs (issue 18).
         ("GET", "/api/v1/nmea", get(nmea::list)),
         ("POST", "/api/v1/nmea", post(nmea::create)),
@@ -190,7 +189,7 @@ pub fn router(state: ApiState) -> Router {
             router.route(path, handler)
         })
         // The station pages and their assets (issue 17).
-        .merge(crate::stations::pages())
+        .merge(stations::pages())
         .fallback(error::not_found)
         .layer(DefaultBodyLimit::max(body_limit));
     // CORS inside the guard (a preflight is Host-checked too), the guard outermost but

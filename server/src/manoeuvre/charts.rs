@@ -136,13 +136,13 @@ pub fn speed_svg(run: &Run, r: &SpeedResult) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::manoeuvre::{turning, Conditions};
+    use crate::manoeuvre::{drive, Conditions};
     use crate::ships::ShipRegistry;
 
     #[test]
     fn a_turning_chart_draws_the_track_and_names_the_figures() {
         let model = ShipRegistry::builtin().get("esso-osaka-3m").unwrap();
-        let (r, run) = turning::turning(model, &Conditions::default(), 35.0).unwrap();
+        let (r, run) = drive::turning(model, &Conditions::default(), 35.0).unwrap();
         let svg = turning_svg(&run, &r);
         assert!(svg.starts_with("<svg") && svg.ends_with("</svg>\n"));
         assert!(svg.contains(">track<") && svg.contains("tactical diameter"));

@@ -10,12 +10,14 @@
 //!
 //! [`engine`] is the one implementation of the manoeuvres' rules and figures; [`run`]
 //! drives it offline (the CLI and the report), `sim::manoeuvres` drives it on a live ship.
-//! The kind files (`turning`, `zigzag`, `stopping`, `speed`) check the CLI's input and
-//! hold each manoeuvre's result and figures; [`frame`] and [`trace`] read values off the
-//! samples; [`imo`] holds the criteria.
+//! [`drive`] holds the offline entry points (input checks, then a run); the kind files
+//! (`turning`, `zigzag`, `stopping`, `speed`) hold each manoeuvre's result and figures and
+//! depend on nothing above them; [`frame`] and [`trace`] read values off the samples;
+//! [`imo`] holds the criteria.
 
 pub mod approach;
 pub mod charts;
+pub mod drive;
 pub mod engine;
 pub mod frame;
 pub mod imo;

@@ -1,16 +1,12 @@
 //! The crash stop: full astern from the steady approach, rudder held, until the ship
 //! stops dead in the water (its forward speed first reaches zero, docs/physics.md §6.4).
 
-use std::sync::Arc;
-
 use serde::Serialize;
 
 use super::approach::ApproachKeys;
-use super::engine::{Kind, Outcome};
 use super::imo::{self, Criterion};
-use super::run::Run;
 use super::trace::Sample;
-use super::{input_error, Conditions, ManoeuvreError};
+
 use crate::physics::engine::{Dir, Phase};
 use crate::physics::ShipModel;
 
@@ -112,26 +108,6 @@ impl Reversal {
         if self.full_astern_s.is_none() && b <= FULL_ASTERN_REACHED * rps_astern {
             self.full_astern_s = Some(next.t);
         }
-    }
-}
-
-pub fn stopping(
-    model: Arc<ShipModel>,
-    cond: &Conditions,
-    rps_astern: Option<f64>,
-) -> Result<(StoppingResult, Run), ManoeuvreError> {
-    let limit = model.spec.limits.rps_max_astern;
-    let astern = rps_astern.unwrap_or(model.full_astern_rps());
-    if !astern.is_finite() || astern >= 0.0 || astern < limit {
-        return Err(input_error(
-            "rps-astern",
-            format!("must be astern, within {limit} ≤ rps < 0, got {astern}"),
-        ));
-    }
-    let kind = Kind::Stopping { rps_astern: astern };
-    match Run::approach(model, cond)?.manoeuvre(kind)? {
-        (Outcome::Stopping(result), run) => Ok((result, run)),
-        _ => unreachable!("a stopping manoeuvre measures a crash stop"),
     }
 }
 

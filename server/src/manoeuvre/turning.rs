@@ -1,15 +1,11 @@
 //! The turning test: rudder hard over from a steady approach, revolutions held.
 
-use std::sync::Arc;
-
 use serde::Serialize;
 
 use super::approach::ApproachKeys;
-use super::engine::{Kind, Outcome};
 use super::imo::{self, Criterion};
-use super::run::Run;
 use super::trace::Sample;
-use super::{input_error, Conditions, ManoeuvreError};
+
 use crate::physics::ShipModel;
 
 /// The `--json` output of `wheelhouse manoeuvre turning`; the first nine keys are fixed.
@@ -39,24 +35,6 @@ pub(super) struct Crossings<'a> {
     pub at_180: Sample,
     /// The last sample: the steady turn.
     pub end: &'a Sample,
-}
-
-pub fn turning(
-    model: Arc<ShipModel>,
-    cond: &Conditions,
-    rudder_deg: f64,
-) -> Result<(TurningResult, Run), ManoeuvreError> {
-    let max = model.spec.limits.max_rudder_deg;
-    if !rudder_deg.is_finite() || rudder_deg == 0.0 || rudder_deg.abs() > max {
-        return Err(input_error(
-            "rudder",
-            format!("must be non-zero and within ±{max}°, got {rudder_deg}"),
-        ));
-    }
-    match Run::approach(model, cond)?.manoeuvre(Kind::Turning { rudder_deg })? {
-        (Outcome::Turning(result), run) => Ok((result, run)),
-        _ => unreachable!("a turning manoeuvre measures a turning circle"),
-    }
 }
 
 /// The figures of a turn to `rudder_deg` from an approach at `approach_speed_mps`.

@@ -1,14 +1,10 @@
 //! The zigzag test δ/ψ: the rudder is reversed each time the heading deviation reaches ψ.
 
-use std::sync::Arc;
-
 use serde::Serialize;
 
 use super::approach::ApproachKeys;
-use super::engine::{Kind, Outcome};
 use super::imo::{self, Criterion};
-use super::run::Run;
-use super::{input_error, Conditions, ManoeuvreError};
+
 use crate::physics::ShipModel;
 
 /// Which way the first rudder order goes.
@@ -56,37 +52,6 @@ pub struct ZigzagResult {
 pub(super) struct Swings<'a> {
     pub reversals: &'a [(f64, f64)],
     pub peaks: &'a [(f64, f64)],
-}
-
-pub fn zigzag(
-    model: Arc<ShipModel>,
-    cond: &Conditions,
-    rudder_deg: f64,
-    heading_deg: f64,
-    first: Side,
-) -> Result<(ZigzagResult, Run), ManoeuvreError> {
-    let max = model.spec.limits.max_rudder_deg;
-    if !rudder_deg.is_finite() || rudder_deg <= 0.0 || rudder_deg > max {
-        return Err(input_error(
-            "rudder",
-            format!("must be in (0, {max}]° (the side is set by --first), got {rudder_deg}"),
-        ));
-    }
-    if !heading_deg.is_finite() || heading_deg <= 0.0 || heading_deg >= 90.0 {
-        return Err(input_error(
-            "heading",
-            format!("must be in (0, 90)°, got {heading_deg}"),
-        ));
-    }
-    let kind = Kind::Zigzag {
-        rudder_deg,
-        heading_deg,
-        first,
-    };
-    match Run::approach(model, cond)?.manoeuvre(kind)? {
-        (Outcome::Zigzag(result), run) => Ok((result, run)),
-        _ => unreachable!("a zigzag manoeuvre measures a zigzag"),
-    }
 }
 
 /// The figures of a zigzag `(rudder_deg, heading_deg, first)` with at least two

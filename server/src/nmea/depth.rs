@@ -9,21 +9,27 @@
 
 use client_proto::ShipState;
 
-use super::encoder::Hull;
 use super::fields::num;
 use super::framing::parametric;
 
 use crate::sim::contacts::barrass_squat_m;
 
 /// `$--DPT`: water depth below the transducer (m, 0.1), offset (the draught), no range
-/// scale; `None` without a charted depth here.
-pub fn dpt(talker: &str, s: &ShipState, hull: &Hull, charted_m: Option<f64>) -> Option<String> {
+/// scale, for a hull of `draught_m` and block coefficient `c_b`; `None` without a charted
+/// depth here.
+pub fn dpt(
+    talker: &str,
+    s: &ShipState,
+    draught_m: f64,
+    c_b: f64,
+    charted_m: Option<f64>,
+) -> Option<String> {
     let depth = charted_m?;
-    let under_keel = depth - hull.draught_m - barrass_squat_m(hull.block_coefficient, s.speed_mps);
+    let under_keel = depth - draught_m - barrass_squat_m(c_b, s.speed_mps);
     parametric(
         talker,
         "DPT",
-        &[num(under_keel, 1), num(hull.draught_m, 1), String::new()],
+        &[num(under_keel, 1), num(draught_m, 1), String::new()],
     )
 }
 
@@ -33,27 +39,21 @@ mod tests {
 
     #[test]
     fn under_the_keel_with_the_draught_as_offset() {
-        let hull = Hull {
-            length_overall_m: 320.0,
-            beam_m: 58.0,
-            draught_m: 20.8,
-            block_coefficient: 0.81,
-        };
         let s = ShipState {
             speed_mps: 10.0 * 1852.0 / 3600.0,
             ..ShipState::at_rest("own", "kvlcc2")
         };
         // 50 m charted, 20.8 m draught, squat 0.81 × 10² / 100 = 0.81 m: 28.39 m.
-        let line = dpt("SD", &s, &hull, Some(50.0)).unwrap();
+        let line = dpt("SD", &s, 20.8, 0.81, Some(50.0)).unwrap();
         assert!(line.starts_with("$SDDPT,28.4,20.8,*"), "{line}");
-        assert_eq!(dpt("SD", &s, &hull, None), None);
+        assert_eq!(dpt("SD", &s, 20.8, 0.81, None), None);
     }
 
     /// Through an output's encoder: DPT once a second where the chart gives a depth, never
     /// where it does not.
     #[test]
     fn an_output_sounds_only_over_charted_water() {
-        use crate::nmea::encoder::{Encoder, Lookup};
+        use crate::nmea::encoder::{Encoder, Hull, Lookup};
         use crate::nmea::identity::ShipIdentity;
         use crate::nmea::plan::Plan;
         struct Chart(Option<f64>);

@@ -163,7 +163,8 @@ impl Encoder {
                     push(wind::mwv_true(t, own));
                 }
                 Sentence::Dpt => push(lookup.hull(&own.model).and_then(|hull| {
-                    depth::dpt(t, own, &hull, lookup.charted_depth_m(own.x_m, own.y_m))
+                    let here = lookup.charted_depth_m(own.x_m, own.y_m);
+                    depth::dpt(t, own, hull.draught_m, hull.block_coefficient, here)
                 })),
             }
         }

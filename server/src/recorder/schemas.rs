@@ -3,7 +3,7 @@
 //! Every channel is `json` with a `jsonschema` schema, so a recording explains itself to any
 //! MCAP reader, and Foxglove recognises the `foxglove.*` ones by name (the Map panel draws
 //! `foxglove.LocationFix` and `foxglove.GeoJSON`). The `wheelhouse.*` schemas are generated from
-//! the `client-proto` types ([`crate::message_schemas`]); a test checks them against what serde
+//! the `client-proto` types (`crate::message_schemas`); a test checks them against what serde
 //! writes.
 //! The `foxglove.*` files are copied unchanged from `@foxglove/schemas` (see schemas/README.md).
 

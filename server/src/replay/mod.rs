@@ -2,7 +2,8 @@
 //!
 //! - [`stream`]: one linear pass over a file, whole or damaged, record by record in
 //!   bounded memory (with a progress bar on a terminal): what every command reads with.
-//! - [`read`]: the record types, and a whole file in memory (small files, the tests).
+//! - `records`: the record types both readers hand out (re-exported by [`read`]).
+//! - [`read`]: a whole file in memory (small files, the tests).
 //! - `verify`: re-simulates the session from its recorded inputs and compares every
 //!   state bit for bit.
 //! - [`frames`], [`republish`]: the recording as tick frames, republished on Zenoh and
@@ -21,6 +22,7 @@ pub mod inspect;
 pub mod layout;
 pub mod merge;
 pub mod read;
+mod records;
 pub mod recover;
 pub mod republish;
 pub mod resume;

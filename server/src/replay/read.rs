@@ -8,59 +8,11 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use client_proto::{HelmRecord, SessionEvent, ShipEvent, ShipState};
-use serde::Deserialize;
 
 use super::stream::{self, Decoded, Item, Scan};
-use crate::physics::EnvironmentSpec;
 use crate::recorder::{MODEL_METADATA_PREFIX, SESSION_METADATA};
 
-/// A schema as recorded.
-#[derive(Debug, Clone)]
-pub struct RawSchema {
-    pub id: u16,
-    pub name: String,
-    pub encoding: String,
-    pub data: Vec<u8>,
-}
-
-/// A channel as recorded, with its schema's name.
-#[derive(Debug, Clone)]
-pub struct RawChannel {
-    pub id: u16,
-    pub schema_id: u16,
-    pub topic: String,
-    pub message_encoding: String,
-    pub metadata: BTreeMap<String, String>,
-    pub schema_name: String,
-}
-
-/// A message as recorded.
-#[derive(Debug, Clone)]
-pub struct RawMessage {
-    pub channel_id: u16,
-    pub sequence: u32,
-    pub log_time: u64,
-    pub publish_time: u64,
-    pub data: Vec<u8>,
-}
-
-/// An attachment as recorded.
-#[derive(Debug, Clone)]
-pub struct RawAttachment {
-    pub log_time: u64,
-    pub create_time: u64,
-    pub name: String,
-    pub media_type: String,
-    pub data: Vec<u8>,
-}
-
-/// A `/session/environment` message.
-#[derive(Debug, Clone, Deserialize)]
-pub struct EnvironmentChange {
-    pub tick: u64,
-    pub sim_time_s: f64,
-    pub environment: EnvironmentSpec,
-}
+pub use super::records::{EnvironmentChange, RawAttachment, RawChannel, RawMessage, RawSchema};
 
 /// Everything a recording holds, in file order, in memory: for small files and the
 /// tests. The commands stream instead ([`super::stream`]), whatever the file's size.

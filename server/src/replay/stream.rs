@@ -25,7 +25,7 @@ use mcap::records::{Metadata, Record};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use serde::Deserialize;
 
-use super::read::{EnvironmentChange, RawAttachment, RawChannel, RawMessage, RawSchema};
+use super::records::{EnvironmentChange, RawAttachment, RawChannel, RawMessage, RawSchema};
 use crate::recorder::{schemas, topics};
 
 /// One record of the file, as the commands use them (header and footer are absorbed

@@ -13,11 +13,12 @@
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
+use crate::manoeuvre::drive;
 use crate::manoeuvre::run::Run;
 use crate::manoeuvre::speed::{self, SpeedResult};
-use crate::manoeuvre::stopping::{self, StoppingResult};
-use crate::manoeuvre::turning::{self, TurningResult};
-use crate::manoeuvre::zigzag::{self, Side, ZigzagResult};
+use crate::manoeuvre::stopping::StoppingResult;
+use crate::manoeuvre::turning::TurningResult;
+use crate::manoeuvre::zigzag::{Side, ZigzagResult};
 use crate::manoeuvre::{Conditions, ManoeuvreError};
 use crate::physics::ShipModel;
 
@@ -149,13 +150,11 @@ fn run_job(
                 .map(|&n| speed::speed(model.clone(), cond, n).map(|(r, _)| r))
                 .collect::<Result<_, _>>()?,
         ),
-        Job::Turning(d) => Outcome::Turning(Box::new(turning::turning(model.clone(), cond, d)?)),
+        Job::Turning(d) => Outcome::Turning(Box::new(drive::turning(model.clone(), cond, d)?)),
         Job::Zigzag(d, p, side) => {
-            Outcome::Zigzag(Box::new(zigzag::zigzag(model.clone(), cond, d, p, side)?))
+            Outcome::Zigzag(Box::new(drive::zigzag(model.clone(), cond, d, p, side)?))
         }
-        Job::Stopping => {
-            Outcome::Stopping(Box::new(stopping::stopping(model.clone(), cond, None)?))
-        }
+        Job::Stopping => Outcome::Stopping(Box::new(drive::stopping(model.clone(), cond, None)?)),
     })
 }
 

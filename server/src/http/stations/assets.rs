@@ -64,7 +64,7 @@ fn etag(index: usize) -> &'static str {
     })[index]
 }
 
-/// For working on the pages: `WHEELHOUSE_STATIONS_DIR=server/src/stations/assets` serves
+/// For working on the pages: `WHEELHOUSE_STATIONS_DIR=server/src/http/stations/assets` serves
 /// the files of that directory (by the same names, nothing else) instead of the compiled
 /// ones, so an edit shows on reload without rebuilding the server.
 const DEV_DIR_VAR: &str = "WHEELHOUSE_STATIONS_DIR";
