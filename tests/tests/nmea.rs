@@ -390,7 +390,7 @@ async fn every_sentence_decodes_and_matches_the_same_ticks_http_state() {
         .collect();
     let want = [
         "GPRMC", "GPGGA", "GPVTG", "GPZDA", "HEHDT", "HEROT", "VDVBW", "VDVHW", "AGRSA", "ERRPM",
-        "WIMWV", "AIVDM", "AIVDO",
+        "WIMWV", "AIVDM", "AIVDO", "SDDPT",
     ];
     assert_eq!(
         seen,
@@ -512,6 +512,20 @@ async fn every_sentence_decodes_and_matches_the_same_ticks_http_state() {
                     own["stw_kn"].as_f64().unwrap(),
                     0.0051,
                 ),
+                "DPT" => {
+                    // Under the keel, the draught as offset: their sum plus Barrass's squat
+                    // (C_B 0.81 for kvlcc2, speed through the water) is a charted depth of
+                    // the scenario's chart (16 m approaches, 50 m channel; no tide).
+                    let offset = field(d, "offset");
+                    close("DPT offset", offset, 20.8, 1e-9);
+                    let vk = own["stw_kn"].as_f64().unwrap();
+                    let charted = field(d, "depth") + offset + 0.81 * vk * vk / 100.0;
+                    assert!(
+                        (charted - 50.0).abs() <= 0.06 || (charted - 16.0).abs() <= 0.06,
+                        "DPT {} + {offset} + squat = {charted} m: not a charted depth (tick {tick})",
+                        field(d, "depth")
+                    );
+                }
                 "VDM" | "VDO" if d["ais"]["msg_type"] == 1 => {
                     let a = &d["ais"];
                     let id = if f == "VDO" {
@@ -680,7 +694,7 @@ async fn every_sentence_decodes_and_matches_the_same_ticks_http_state() {
             "tcp_listen",
         ),
         (
-            json!({"ship": "inbound", "udp": "127.0.0.1:9", "sentences": ["DPT"]}),
+            json!({"ship": "inbound", "udp": "127.0.0.1:9", "sentences": ["XDR"]}),
             &boss,
             422,
             "invalid_field",
