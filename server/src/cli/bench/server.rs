@@ -88,6 +88,10 @@ pub struct RunOptions {
     /// window, so that declaring them is not measured in it.
     #[arg(long)]
     pub wait_presence: bool,
+    /// The server's `[session.contacts] cpa_range_m`, in nautical miles (default: the
+    /// session's 5 nm; 0 turns the CPA/TCPA table off), to measure what it costs.
+    #[arg(long, value_name = "NM")]
+    pub cpa_range_nm: Option<f64>,
 }
 
 /// The figures of one server run; the field names are the JSON keys.
@@ -471,6 +475,9 @@ async fn measure(
     let endpoint = format!("tcp/127.0.0.1:{}", free_port()?);
     let mut config = config(ships, hz, &options.ship, &endpoint, dir)?;
     config.zenoh.per_ship_state_keys = options.per_ship_state_keys;
+    if let Some(nm) = options.cpa_range_nm {
+        config.session.contacts.cpa_range_m = nm * 1852.0;
+    }
     let t0 = Instant::now();
     let server = crate::server::start(config).await.context("server start")?;
     let startup_ms = t0.elapsed().as_secs_f64() * 1e3;
