@@ -143,3 +143,65 @@ pub fn skip_without_tool(why: &str) {
     }
     println!("skipped (CI is not set): {why}");
 }
+
+/// Writes a copy of the recording `src` to `dst` with `meta` applied to every metadata
+/// record and `edit` to every message (by topic; `None` leaves the message out): the
+/// tests' way to tamper with a recording. Schemas, channels and attachments are copied
+/// as they were.
+pub fn rewrite_recording(
+    src: &std::path::Path,
+    dst: &std::path::Path,
+    mut meta: impl FnMut(&mut mcap::records::Metadata),
+    mut edit: impl FnMut(&str, &[u8]) -> Option<Vec<u8>>,
+) {
+    let rec = wheelhouse::replay::read::Recorded::open(src).unwrap();
+    let file = std::io::BufWriter::new(std::fs::File::create(dst).unwrap());
+    let mut writer = mcap::Writer::new(file).unwrap();
+    let mut schemas = std::collections::BTreeMap::new();
+    for s in &rec.schemas {
+        let id = writer.add_schema(&s.name, &s.encoding, &s.data).unwrap();
+        schemas.insert(s.id, id);
+    }
+    let mut channels = std::collections::BTreeMap::new();
+    for c in rec.channels.values() {
+        let id = writer
+            .add_channel(
+                schemas[&c.schema_id],
+                &c.topic,
+                &c.message_encoding,
+                &c.metadata,
+            )
+            .unwrap();
+        channels.insert(c.id, (id, c.topic.clone()));
+    }
+    for m in &rec.metadata {
+        let mut m = m.clone();
+        meta(&mut m);
+        writer.write_metadata(&m).unwrap();
+    }
+    for a in &rec.attachments {
+        writer
+            .attach(&mcap::Attachment {
+                log_time: a.log_time,
+                create_time: a.create_time,
+                name: a.name.clone(),
+                media_type: a.media_type.clone(),
+                data: std::borrow::Cow::Borrowed(&a.data),
+            })
+            .unwrap();
+    }
+    for m in &rec.messages {
+        let (id, topic) = &channels[&m.channel_id];
+        let Some(data) = edit(topic, &m.data) else {
+            continue;
+        };
+        let header = mcap::records::MessageHeader {
+            channel_id: *id,
+            sequence: m.sequence,
+            log_time: m.log_time,
+            publish_time: m.publish_time,
+        };
+        writer.write_to_known_channel(&header, &data).unwrap();
+    }
+    writer.finish().unwrap();
+}

@@ -6,7 +6,6 @@
 //! one created over HTTP), orders over HTTP and over Zenoh, a rejected order, an
 //! environment change, a pause and a time-scale change mid-run.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -132,46 +131,8 @@ async fn record_session(dir: &Path) -> PathBuf {
 }
 
 /// Writes a copy of `src` with `edit` applied to every message (by topic).
-fn rewrite(src: &Path, dst: &Path, mut edit: impl FnMut(&str, &[u8]) -> Option<Vec<u8>>) {
-    let rec = Recorded::open(src).unwrap();
-    let file = std::io::BufWriter::new(std::fs::File::create(dst).unwrap());
-    let mut writer = mcap::Writer::new(file).unwrap();
-    let mut schemas = BTreeMap::new();
-    for s in &rec.schemas {
-        schemas.insert(
-            s.id,
-            writer.add_schema(&s.name, &s.encoding, &s.data).unwrap(),
-        );
-    }
-    let mut channels = BTreeMap::new();
-    for c in rec.channels.values() {
-        let id = writer
-            .add_channel(
-                schemas[&c.schema_id],
-                &c.topic,
-                &c.message_encoding,
-                &c.metadata,
-            )
-            .unwrap();
-        channels.insert(c.id, (id, c.topic.clone()));
-    }
-    for m in &rec.metadata {
-        writer.write_metadata(m).unwrap();
-    }
-    for m in &rec.messages {
-        let (id, topic) = &channels[&m.channel_id];
-        let Some(data) = edit(topic, &m.data) else {
-            continue;
-        };
-        let header = mcap::records::MessageHeader {
-            channel_id: *id,
-            sequence: m.sequence,
-            log_time: m.log_time,
-            publish_time: m.publish_time,
-        };
-        writer.write_to_known_channel(&header, &data).unwrap();
-    }
-    writer.finish().unwrap();
+fn rewrite(src: &Path, dst: &Path, edit: impl FnMut(&str, &[u8]) -> Option<Vec<u8>>) {
+    wheelhouse_tests::rewrite_recording(src, dst, |_| {}, edit);
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

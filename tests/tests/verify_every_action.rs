@@ -559,56 +559,18 @@ async fn a_session_with_every_action_verifies_bit_for_bit() {
 
 /// A copy of `src` with `edit` applied to every recorded ship state.
 fn rewrite_states(src: &Path, dst: &Path, mut edit: impl FnMut(&mut ShipState)) {
-    let rec = Recorded::open(src).unwrap();
-    let file = std::io::BufWriter::new(std::fs::File::create(dst).unwrap());
-    let mut writer = mcap::Writer::new(file).unwrap();
-    let mut schemas = std::collections::BTreeMap::new();
-    for s in &rec.schemas {
-        let id = writer.add_schema(&s.name, &s.encoding, &s.data).unwrap();
-        schemas.insert(s.id, id);
-    }
-    let mut channels = std::collections::BTreeMap::new();
-    for c in rec.channels.values() {
-        let id = writer
-            .add_channel(
-                schemas[&c.schema_id],
-                &c.topic,
-                &c.message_encoding,
-                &c.metadata,
-            )
-            .unwrap();
-        channels.insert(c.id, (id, c.topic.clone()));
-    }
-    for m in &rec.metadata {
-        writer.write_metadata(m).unwrap();
-    }
-    for a in &rec.attachments {
-        writer
-            .attach(&mcap::Attachment {
-                log_time: a.log_time,
-                create_time: a.create_time,
-                name: a.name.clone(),
-                media_type: a.media_type.clone(),
-                data: std::borrow::Cow::Borrowed(&a.data),
-            })
-            .unwrap();
-    }
-    for m in &rec.messages {
-        let (id, topic) = &channels[&m.channel_id];
-        let header = mcap::records::MessageHeader {
-            channel_id: *id,
-            sequence: m.sequence,
-            log_time: m.log_time,
-            publish_time: m.publish_time,
-        };
-        let data = if topic.starts_with("/ships/") && topic.ends_with("/state") {
-            let mut s: ShipState = serde_json::from_slice(&m.data).unwrap();
-            edit(&mut s);
-            serde_json::to_vec(&s).unwrap()
-        } else {
-            m.data.to_vec()
-        };
-        writer.write_to_known_channel(&header, &data).unwrap();
-    }
-    writer.finish().unwrap();
+    wheelhouse_tests::rewrite_recording(
+        src,
+        dst,
+        |_| {},
+        |topic, data| {
+            if topic.starts_with("/ships/") && topic.ends_with("/state") {
+                let mut s: ShipState = serde_json::from_slice(data).unwrap();
+                edit(&mut s);
+                Some(serde_json::to_vec(&s).unwrap())
+            } else {
+                Some(data.to_vec())
+            }
+        },
+    );
 }

@@ -7,7 +7,6 @@
 //! HTTP) and from `manoeuvre --mcap`; the other cases are copies of them with one thing
 //! changed.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
@@ -63,47 +62,10 @@ async fn record(dir: &Path, then: Option<serde_json::Value>) -> PathBuf {
 fn rewrite(
     src: &Path,
     dst: &Path,
-    mut meta: impl FnMut(&mut mcap::records::Metadata),
+    meta: impl FnMut(&mut mcap::records::Metadata),
     mut edit: impl FnMut(&str, &[u8]) -> Vec<u8>,
 ) {
-    let rec = Recorded::open(src).unwrap();
-    let file = std::io::BufWriter::new(std::fs::File::create(dst).unwrap());
-    let mut writer = mcap::Writer::new(file).unwrap();
-    let mut schemas = BTreeMap::new();
-    for s in &rec.schemas {
-        let id = writer.add_schema(&s.name, &s.encoding, &s.data).unwrap();
-        schemas.insert(s.id, id);
-    }
-    let mut channels = BTreeMap::new();
-    for c in rec.channels.values() {
-        let id = writer
-            .add_channel(
-                schemas[&c.schema_id],
-                &c.topic,
-                &c.message_encoding,
-                &c.metadata,
-            )
-            .unwrap();
-        channels.insert(c.id, (id, c.topic.clone()));
-    }
-    for m in &rec.metadata {
-        let mut m = m.clone();
-        meta(&mut m);
-        writer.write_metadata(&m).unwrap();
-    }
-    for m in &rec.messages {
-        let (id, topic) = &channels[&m.channel_id];
-        let header = mcap::records::MessageHeader {
-            channel_id: *id,
-            sequence: m.sequence,
-            log_time: m.log_time,
-            publish_time: m.publish_time,
-        };
-        writer
-            .write_to_known_channel(&header, &edit(topic, &m.data))
-            .unwrap();
-    }
-    writer.finish().unwrap();
+    wheelhouse_tests::rewrite_recording(src, dst, meta, |topic, data| Some(edit(topic, data)));
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
