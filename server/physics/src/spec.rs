@@ -400,7 +400,10 @@ impl ShipSpec {
             if !(w.superstructure_area_m2 >= 0.0 && w.superstructure_area_m2 <= w.lateral_area_m2) {
                 return err(
                     "windage.superstructure_area_m2",
-                    "must be between 0 and the lateral area",
+                    &format!(
+                        "must be between 0 and windage.lateral_area_m2 ({}), got {}",
+                        w.lateral_area_m2, w.superstructure_area_m2
+                    ),
                 );
             }
             if w.lateral_centroid_x_m.abs() > 0.5 * w.length_overall_m {
