@@ -42,7 +42,12 @@ pub struct CpaReply {
     pub sim_time_s: f64,
     /// Ships farther than this are not in the table.
     pub range_m: f64,
-    /// The other ships within range, closest CPA first.
+    /// At most this many targets per ship, the nearest by range (an ARPA's tracking
+    /// capacity; `[session.contacts] cpa_max_targets`). 0 in recordings made before
+    /// the cap existed.
+    #[serde(default)]
+    pub max_targets: u32,
+    /// The other ships within range (the nearest `max_targets`), closest CPA first.
     pub targets: Vec<CpaTarget>,
 }
 
@@ -59,9 +64,10 @@ pub struct CpaTarget {
     pub tcpa_s: f64,
 }
 
-/// One second's CPA/TCPA of every pair of ships within range, each pair twice (once
-/// from each ship), ordered by ship id, then by CPA: what the recorder writes on
-/// `/session/cpa` and the stations' stream sends as its `cpa` event.
+/// One second's CPA/TCPA of every ship to its nearest `max_targets` others within range
+/// (a pair can appear twice, once from each ship), ordered by ship id, then by CPA: what
+/// the recorder writes on `/session/cpa` and the stations' stream sends as its `cpa`
+/// event. The server builds it from its compact table, field for field in this order.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct CpaTable {
@@ -69,6 +75,10 @@ pub struct CpaTable {
     pub sim_time_s: f64,
     /// Pairs farther apart than this are not listed.
     pub range_m: f64,
+    /// At most this many entries per ship, the nearest by range. 0 in recordings made
+    /// before the cap existed.
+    #[serde(default)]
+    pub max_targets: u32,
     pub entries: Vec<CpaEntry>,
 }
 
@@ -103,6 +113,7 @@ impl CpaTable {
             tick: self.tick,
             sim_time_s: self.sim_time_s,
             range_m: self.range_m,
+            max_targets: self.max_targets,
             targets: self
                 .of(id)
                 .map(|e| CpaTarget {

@@ -1,6 +1,6 @@
 //! Criterion benchmarks of the contacts pass (issue 21) over a 20 000-ship fleet: the
 //! collision broad phase alone (no chart, CPA off), with the once-a-second CPA/TCPA table
-//! (5 nm range), and with a chart (each ship's depth and hull outline looked up).
+//! (5 nm range, 5 km and 1 km apart), and with a chart (each ship's depth and hull outline looked up).
 //!
 //! Run with `cargo bench --workspace --bench contacts`. Compare medians, not single
 //! figures: the machines are shared.
@@ -81,6 +81,16 @@ fn contacts(c: &mut Criterion) {
         c,
         "contacts/20k ships, collisions + cpa each call (5 km apart)",
         5000.0,
+        ContactSettings::default(),
+        None,
+    );
+    // The bench server's density: ~270 ships within 5 nm of each. Each call is a tick
+    // of a new second, so this is the mean over the ticks that build a table (one
+    // 2 000-ship slice each, a snapshot every tenth).
+    run(
+        c,
+        "contacts/20k ships, collisions + cpa slice per call (1 km apart)",
+        1000.0,
         ContactSettings::default(),
         None,
     );

@@ -434,8 +434,10 @@ impl Recording {
 
     /// The chart at every change (issue 21), as an attachment (`chart-tick-{tick}.geojson`,
     /// what `replay --verify` re-applies) and as a `foxglove.GeoJSON` message on `/chart`
-    /// (the Map panel draws it); the CPA/TCPA table on `/session/cpa` each second it has
-    /// pairs.
+    /// (the Map panel draws it); the CPA/TCPA table on `/session/cpa` each time a new one
+    /// has entries, for the ships with channels of their own (the first
+    /// `per_ship_channel_limit`: a 20 000-ship fleet's whole table, 800 000 entries a
+    /// second, would outweigh its states).
     fn write_chart_and_cpa(&mut self, frame: &TickFrame, log_time: u64) -> anyhow::Result<()> {
         if let (true, Some(chart)) = (frame.chart_changed, &frame.chart) {
             self.writer.attach(&mcap::Attachment {
@@ -456,11 +458,22 @@ impl Recording {
                 },
             )?;
         }
-        if frame.cpa_fresh && !frame.cpa.entries.is_empty() {
-            let channel = self
-                .layout
-                .shared(&mut self.writer, topics::CPA, |s| s.cpa_table)?;
-            self.write_json(channel, log_time, &*frame.cpa)?;
+        if frame.cpa_fresh && !frame.cpa.is_empty() {
+            // Routes are given as states are written, which is before this.
+            let layout = &self.layout;
+            let own = |_: usize, id: &str| matches!(layout.known_route(id), Some(Route::Own(_)));
+            let view = frame.cpa.table(&own);
+            let json = if view.is_empty() {
+                None
+            } else {
+                Some(serde_json::to_vec(&view)?)
+            };
+            if let Some(json) = json {
+                let channel = self
+                    .layout
+                    .shared(&mut self.writer, topics::CPA, |s| s.cpa_table)?;
+                self.write_raw(channel, log_time, &json)?;
+            }
         }
         Ok(())
     }
@@ -473,11 +486,19 @@ impl Recording {
     ) -> anyhow::Result<()> {
         self.buf.clear();
         serde_json::to_writer(&mut self.buf, message)?;
+        let buf = std::mem::take(&mut self.buf);
+        let written = self.write_raw(channel, log_time, &buf);
+        self.buf = buf;
+        written
+    }
+
+    /// Writes one message already serialised.
+    fn write_raw(&mut self, channel: u16, log_time: u64, bytes: &[u8]) -> anyhow::Result<()> {
         // The writer closes its chunk before a message once the chunk is over its size.
         if self.chunk_bytes > self.chunk_size {
             self.chunk_closed();
         }
-        self.chunk_bytes += MESSAGE_RECORD_BYTES + self.buf.len() as u64;
+        self.chunk_bytes += MESSAGE_RECORD_BYTES + bytes.len() as u64;
         self.chunk_channels.insert(channel);
         let header = MessageHeader {
             channel_id: channel,
@@ -485,7 +506,7 @@ impl Recording {
             log_time,
             publish_time: log_time,
         };
-        self.writer.write_to_known_channel(&header, &self.buf)?;
+        self.writer.write_to_known_channel(&header, bytes)?;
         self.messages += 1;
         Ok(())
     }

@@ -36,8 +36,9 @@ pub struct TickFrame {
     /// Whether this tick is the first with `chart` (frame 0 with a chart, and every
     /// upload).
     pub chart_changed: bool,
-    /// The latest CPA/TCPA table, and whether this tick computed it (once a second).
-    pub cpa: Arc<crate::sim::contacts::CpaTable>,
+    /// The latest CPA/TCPA table, and whether this tick finished it (once a second, or
+    /// every few seconds for a fleet beyond `contacts::cpa::SLICE` × the tick rate).
+    pub cpa: Arc<crate::sim::contacts::Cpa>,
     pub cpa_fresh: bool,
 }
 

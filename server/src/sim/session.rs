@@ -195,7 +195,7 @@ impl Session {
     }
 
     /// The latest CPA/TCPA table.
-    pub fn cpa(&self) -> Arc<crate::sim::contacts::CpaTable> {
+    pub fn cpa(&self) -> Arc<crate::sim::contacts::Cpa> {
         self.waters.cpa()
     }
 

@@ -129,17 +129,18 @@ impl Publishing {
     }
 
     /// Each ship's CPA/TCPA entries of the second, on `{prefix}/ships/{id}/cpa` (issue 21):
-    /// a `client_proto::CpaReply`, the body `GET /api/v1/ships/{id}/cpa` answers.
+    /// a `client_proto::CpaReply`, the body `GET /api/v1/ships/{id}/cpa` answers. Only the
+    /// ships with a state key of their own (the first `per_ship_state_keys`) get one: the
+    /// rest of a large fleet would be a put per ship per second with up to
+    /// `cpa_max_targets` targets each; their tables are there over HTTP.
     async fn publish_cpa(&mut self, frame: &TickFrame) {
         let table = &frame.cpa;
-        let mut from = 0;
-        while from < table.entries.len() {
-            let id = table.entries[from].id.as_str();
-            let to = from
-                + table.entries[from..]
-                    .iter()
-                    .take_while(|e| e.id == id)
-                    .count();
+        let ships: Vec<&str> = table
+            .ships()
+            .map(|(_, id)| id)
+            .filter(|id| self.state_keys.has_own(id))
+            .collect();
+        for id in ships {
             let body = table.reply(id);
             self.buf.clear();
             serde_json::to_writer(&mut self.buf, &body).expect("cpa serialises");
@@ -152,7 +153,6 @@ impl Publishing {
             if let Err(e) = sent {
                 tracing::warn!(ship = %id, "cannot publish a cpa: {e}");
             }
-            from = to;
         }
     }
 

@@ -46,6 +46,11 @@ impl StateKeys {
         }
     }
 
+    /// Whether ship `id` has a state key of its own.
+    pub fn has_own(&self, id: &str) -> bool {
+        self.own.contains_key(id)
+    }
+
     /// The route of ship `id`, giving it a key of its own the first time it is seen if the
     /// limit allows.
     pub async fn route(&mut self, session: &Session, id: &str) -> Route {

@@ -179,29 +179,12 @@ impl Streamer {
         }
         if self.query.sends_states() && self.sent_cpa != Some(frame.cpa.tick) {
             self.sent_cpa = Some(frame.cpa.tick);
-            let t = &frame.cpa;
-            if !t.entries.is_empty() {
-                // The whole table as it is when every ship is wanted (no copy); else
-                // the wanted ships' entries.
-                let filtered;
-                let body = match &self.query.ships {
-                    None => &**t,
-                    Some(_) => {
-                        filtered = client_proto::CpaTable {
-                            tick: t.tick,
-                            sim_time_s: t.sim_time_s,
-                            range_m: t.range_m,
-                            entries: t
-                                .entries
-                                .iter()
-                                .filter(|e| self.query.wants(&e.id))
-                                .cloned()
-                                .collect(),
-                        };
-                        &filtered
-                    }
-                };
-                let body = serde_json::to_string(body).expect("a CPA table serialises");
+            // The wanted ships' entries, written straight from the compact table.
+            let query = &self.query;
+            let wanted = |_: usize, id: &str| query.wants(id);
+            let view = frame.cpa.table(&wanted);
+            if !view.is_empty() {
+                let body = serde_json::to_string(&view).expect("a CPA table serialises");
                 self.pending
                     .push_back(Event::default().event("cpa").data(body));
             }

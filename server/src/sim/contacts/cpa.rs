@@ -1,14 +1,33 @@
-//! CPA/TCPA: the closest point of approach of every pair within range, each second.
+//! CPA/TCPA: each ship's closest point of approach to the ships within range, each
+//! second.
 //!
 //! For ships at p₁, p₂ with velocities v₁, v₂ over the water (a current moves both
 //! alike, so it cancels), d = p₂ − p₁ and w = v₂ − v₁:
 //! TCPA = −(d·w)/|w|² and CPA = |d + w·TCPA| (with |w| = 0: TCPA 0, CPA |d|). A negative
 //! TCPA means the pair is opening: the closest point is behind them. Pairs are found
 //! through a grid of range-sized cells, as the collisions are.
+//!
+//! Each ship keeps its nearest `max_targets` others within range, as an ARPA tracks a
+//! bounded number of targets (IMO MSC.192(79) §5.25.2: 40 for the largest ships); that
+//! bounds the table at `max_targets` entries per ship however dense the fleet, which a
+//! 20 000-ship bench fleet 1 km apart, with ~270 ships within 5 nm of each, needs
+//! (`docs/performance.md`).
+//!
+//! The table is kept compact, by fleet index ([`Cpa`]); the wire types (the recorder's
+//! and the stream's [`CpaTable`], the API's [`CpaReply`]) are made from it when asked.
+//! It is built from a snapshot taken at the second's first tick, [`SLICE`] own ships per
+//! tick ([`CpaWork`]), so that a large fleet spreads the work over the ticks and no tick
+//! pays for all of it.
 
-pub use client_proto::{CpaEntry, CpaTable};
+pub use client_proto::{CpaEntry, CpaReply, CpaTable, CpaTarget};
+use serde::ser::{SerializeSeq, SerializeStruct};
+use serde::{Serialize, Serializer};
 
 use crate::physics::ShipState;
+
+/// Own ships whose targets one tick computes: a fleet up to this size gets its table in
+/// the tick the second starts; a larger one over ⌈n / SLICE⌉ ticks.
+pub const SLICE: usize = 2000;
 
 fn velocity(s: &ShipState) -> [f64; 2] {
     let (sin, cos) = (libm::sin(s.psi_rad), libm::cos(s.psi_rad));
@@ -29,69 +48,321 @@ pub fn cpa_tcpa(p1: [f64; 2], v1: [f64; 2], p2: [f64; 2], v2: [f64; 2]) -> (f64,
     (libm::sqrt(c[0] * c[0] + c[1] * c[1]), t)
 }
 
-pub fn table(
+/// One target of one own ship.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Target {
+    other: u32,
+    range_m: f64,
+    cpa_m: f64,
+    tcpa_s: f64,
+}
+
+/// One second's table, by fleet index of the snapshot it was made from.
+#[derive(Debug, Default)]
+pub struct Cpa {
+    pub tick: u64,
+    pub sim_time_s: f64,
+    pub range_m: f64,
+    pub max_targets: u32,
+    /// The snapshot's ids, by fleet index.
+    ids: Vec<String>,
+    /// Fleet indices ordered by id.
+    by_id: Vec<u32>,
+    /// Own ship i's targets are `targets[start[i]..start[i + 1]]`, closest CPA first.
+    start: Vec<u32>,
+    targets: Vec<Target>,
+}
+
+impl Cpa {
+    /// Whether no ship has a target.
+    pub fn is_empty(&self) -> bool {
+        self.targets.is_empty()
+    }
+
+    /// Entries in the table (targets over every own ship).
+    pub fn len(&self) -> usize {
+        self.targets.len()
+    }
+
+    fn index_of(&self, id: &str) -> Option<usize> {
+        let k = self
+            .by_id
+            .partition_point(|&i| self.ids[i as usize].as_str() < id);
+        let i = *self.by_id.get(k)? as usize;
+        (self.ids[i] == id).then_some(i)
+    }
+
+    fn targets_of(&self, i: usize) -> &[Target] {
+        &self.targets[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+
+    /// Ship `id`'s part, as `GET /api/v1/ships/{id}/cpa` and `{prefix}/ships/{id}/cpa`
+    /// give it (no targets for a ship not in the table).
+    pub fn reply(&self, id: &str) -> CpaReply {
+        let targets = match self.index_of(id) {
+            None => Vec::new(),
+            Some(i) => self
+                .targets_of(i)
+                .iter()
+                .map(|t| CpaTarget {
+                    other: self.ids[t.other as usize].clone(),
+                    range_m: t.range_m,
+                    cpa_m: t.cpa_m,
+                    tcpa_s: t.tcpa_s,
+                })
+                .collect(),
+        };
+        CpaReply {
+            id: id.to_owned(),
+            tick: self.tick,
+            sim_time_s: self.sim_time_s,
+            range_m: self.range_m,
+            max_targets: self.max_targets,
+            targets,
+        }
+    }
+
+    /// The own ships that have targets, in id order, with their fleet index.
+    pub fn ships(&self) -> impl Iterator<Item = (usize, &str)> + '_ {
+        self.by_id
+            .iter()
+            .map(|&i| i as usize)
+            .filter(|&i| self.start[i] != self.start[i + 1])
+            .map(|i| (i, self.ids[i].as_str()))
+    }
+
+    /// The table as a [`CpaTable`] would serialise, for the own ships `wanted` picks
+    /// (given the fleet index and id), written straight from the compact form.
+    pub fn table<'a>(&'a self, wanted: &'a dyn Fn(usize, &str) -> bool) -> TableView<'a> {
+        TableView { cpa: self, wanted }
+    }
+
+    /// The whole table as the wire type (tests and small fleets; the sinks use
+    /// [`Cpa::table`], which copies nothing).
+    pub fn to_table(&self) -> CpaTable {
+        let json = serde_json::to_vec(&self.table(&|_, _| true)).expect("a table serialises");
+        serde_json::from_slice(&json).expect("a table reads back")
+    }
+}
+
+/// A [`Cpa`] serialised as a [`CpaTable`], field for field, for the own ships chosen.
+pub struct TableView<'a> {
+    cpa: &'a Cpa,
+    wanted: &'a dyn Fn(usize, &str) -> bool,
+}
+
+impl TableView<'_> {
+    /// Whether the view lists no entry.
+    pub fn is_empty(&self) -> bool {
+        !self.cpa.ships().any(|(i, id)| (self.wanted)(i, id))
+    }
+}
+
+impl Serialize for TableView<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let c = self.cpa;
+        let mut t = serializer.serialize_struct("CpaTable", 5)?;
+        t.serialize_field("tick", &c.tick)?;
+        t.serialize_field("sim_time_s", &c.sim_time_s)?;
+        t.serialize_field("range_m", &c.range_m)?;
+        t.serialize_field("max_targets", &c.max_targets)?;
+        t.serialize_field("entries", &Entries(self))?;
+        t.end()
+    }
+}
+
+struct Entries<'a, 'b>(&'b TableView<'a>);
+
+/// One entry as [`CpaEntry`] serialises.
+#[derive(Serialize)]
+struct EntryRef<'a> {
+    id: &'a str,
+    other: &'a str,
+    range_m: f64,
+    cpa_m: f64,
+    tcpa_s: f64,
+}
+
+impl Serialize for Entries<'_, '_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let view = self.0;
+        let c = view.cpa;
+        let mut seq = serializer.serialize_seq(None)?;
+        for (i, id) in c.ships().filter(|&(i, id)| (view.wanted)(i, id)) {
+            for t in c.targets_of(i) {
+                seq.serialize_element(&EntryRef {
+                    id,
+                    other: &c.ids[t.other as usize],
+                    range_m: t.range_m,
+                    cpa_m: t.cpa_m,
+                    tcpa_s: t.tcpa_s,
+                })?;
+            }
+        }
+        seq.end()
+    }
+}
+
+/// What a table is built from: the fleet at the second's first tick.
+#[derive(Debug)]
+struct Snapshot {
+    ids: Vec<String>,
+    pos: Vec<[f64; 2]>,
+    vel: Vec<[f64; 2]>,
+    /// Ships that take part (not skipped, position finite).
+    active: Vec<bool>,
+    /// (cell north, cell east, fleet index) of the active ships, sorted.
+    grid: Vec<(i64, i64, u32)>,
+}
+
+/// A table being built, own ship by own ship.
+#[derive(Debug)]
+pub struct CpaWork {
+    snap: Snapshot,
+    out: Cpa,
+    /// Scratch: (range², other) of one own ship's candidates.
+    near: Vec<(f64, u32)>,
+}
+
+impl CpaWork {
+    /// Starts the table of the fleet as it is at the end of `tick`.
+    pub fn start(
+        ids: &[&str],
+        states: &[ShipState],
+        skip: &[bool],
+        range_m: f64,
+        max_targets: u32,
+        tick: u64,
+        sim_time_s: f64,
+    ) -> Self {
+        let cell = |v: f64| libm::floor(v / range_m) as i64;
+        let active: Vec<bool> = (0..states.len())
+            .map(|i| !skip[i] && states[i].x_m.is_finite() && states[i].y_m.is_finite())
+            .collect();
+        let mut grid: Vec<(i64, i64, u32)> = (0..states.len())
+            .filter(|&i| active[i])
+            .map(|i| (cell(states[i].x_m), cell(states[i].y_m), i as u32))
+            .collect();
+        grid.sort_unstable();
+        let mut start = Vec::with_capacity(states.len() + 1);
+        start.push(0);
+        CpaWork {
+            snap: Snapshot {
+                ids: ids.iter().map(|s| (*s).to_owned()).collect(),
+                pos: states.iter().map(|s| [s.x_m, s.y_m]).collect(),
+                vel: states.iter().map(velocity).collect(),
+                active,
+                grid,
+            },
+            out: Cpa {
+                tick,
+                sim_time_s,
+                range_m,
+                max_targets,
+                start,
+                ..Cpa::default()
+            },
+            near: Vec::new(),
+        }
+    }
+
+    /// Computes the targets of the next `count` own ships; the finished table once every
+    /// ship has had its turn.
+    pub fn advance(&mut self, count: usize) -> Option<Cpa> {
+        let n = self.snap.ids.len();
+        let from = self.out.start.len() - 1;
+        for i in from..(from + count).min(n) {
+            self.own_ship(i);
+            self.out.start.push(self.out.targets.len() as u32);
+        }
+        if self.out.start.len() - 1 < n {
+            return None;
+        }
+        let mut out = std::mem::take(&mut self.out);
+        out.ids = std::mem::take(&mut self.snap.ids);
+        let mut by_id: Vec<u32> = (0..n as u32).collect();
+        by_id.sort_unstable_by(|&a, &b| out.ids[a as usize].cmp(&out.ids[b as usize]));
+        out.by_id = by_id;
+        Some(out)
+    }
+
+    /// Ship i's nearest `max_targets` within range, closest CPA first.
+    fn own_ship(&mut self, i: usize) {
+        let s = &self.snap;
+        if !s.active[i] {
+            return;
+        }
+        let range = self.out.range_m;
+        let cell = |v: f64| libm::floor(v / range) as i64;
+        let [x, y] = s.pos[i];
+        let (cn, ce) = (cell(x), cell(y));
+        self.near.clear();
+        for dn in -1..=1 {
+            for de in -1..=1 {
+                let key = (cn + dn, ce + de);
+                let from = s.grid.partition_point(|&(n, e, _)| (n, e) < key);
+                for &(_, _, j) in s.grid[from..]
+                    .iter()
+                    .take_while(|&&(n, e, _)| (n, e) == key)
+                {
+                    if j as usize == i {
+                        continue;
+                    }
+                    let [xj, yj] = s.pos[j as usize];
+                    let (dx, dy) = (xj - x, yj - y);
+                    let d2 = dx * dx + dy * dy;
+                    if d2 <= range * range {
+                        self.near.push((d2, j));
+                    }
+                }
+            }
+        }
+        let cap = self.out.max_targets as usize;
+        let nearer = |a: &(f64, u32), b: &(f64, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+        if self.near.len() > cap {
+            if cap == 0 {
+                self.near.clear();
+            } else {
+                self.near.select_nth_unstable_by(cap - 1, nearer);
+                self.near.truncate(cap);
+            }
+        }
+        let first = self.out.targets.len();
+        for &(d2, j) in &self.near {
+            let j = j as usize;
+            let (cpa, tcpa) = cpa_tcpa(s.pos[i], s.vel[i], s.pos[j], s.vel[j]);
+            self.out.targets.push(Target {
+                other: j as u32,
+                range_m: libm::sqrt(d2),
+                cpa_m: cpa,
+                tcpa_s: tcpa,
+            });
+        }
+        let ids = &s.ids;
+        self.out.targets[first..].sort_unstable_by(|a, b| {
+            a.cpa_m
+                .total_cmp(&b.cpa_m)
+                .then_with(|| ids[a.other as usize].cmp(&ids[b.other as usize]))
+        });
+    }
+}
+
+/// The whole table of a fleet at once (the tests).
+#[cfg(test)]
+fn table(
     ids: &[&str],
     states: &[ShipState],
     skip: &[bool],
     range_m: f64,
+    max_targets: u32,
     tick: u64,
     sim_time_s: f64,
-) -> CpaTable {
-    let cell = |v: f64| libm::floor(v / range_m) as i64;
-    let mut order: Vec<(i64, i64, u32)> = (0..states.len())
-        .filter(|&i| !skip[i] && states[i].x_m.is_finite() && states[i].y_m.is_finite())
-        .map(|i| (cell(states[i].x_m), cell(states[i].y_m), i as u32))
-        .collect();
-    order.sort_unstable();
-    let start_of = |cn: i64, ce: i64| order.partition_point(|&(n, e, _)| (n, e) < (cn, ce));
-    let mut entries = Vec::new();
-    for (k, &(cn, ce, i)) in order.iter().enumerate() {
-        let i = i as usize;
-        let mut others: Vec<usize> = order[k + 1..]
-            .iter()
-            .take_while(|&&(n, e, _)| (n, e) == (cn, ce))
-            .map(|&(_, _, j)| j as usize)
-            .collect();
-        for (dn, de) in [(0, 1), (1, -1), (1, 0), (1, 1)] {
-            let from = start_of(cn + dn, ce + de);
-            others.extend(
-                order[from..]
-                    .iter()
-                    .take_while(|&&(n, e, _)| (n, e) == (cn + dn, ce + de))
-                    .map(|&(_, _, j)| j as usize),
-            );
-        }
-        let (si, vi) = (&states[i], velocity(&states[i]));
-        for j in others {
-            let sj = &states[j];
-            let (dn, de) = (sj.x_m - si.x_m, sj.y_m - si.y_m);
-            let range = libm::sqrt(dn * dn + de * de);
-            if range > range_m {
-                continue;
-            }
-            let (cpa, tcpa) = cpa_tcpa([si.x_m, si.y_m], vi, [sj.x_m, sj.y_m], velocity(sj));
-            for (a, b) in [(i, j), (j, i)] {
-                entries.push(CpaEntry {
-                    id: ids[a].to_owned(),
-                    other: ids[b].to_owned(),
-                    range_m: range,
-                    cpa_m: cpa,
-                    tcpa_s: tcpa,
-                });
-            }
-        }
-    }
-    entries.sort_by(|a, b| {
-        a.id.cmp(&b.id)
-            .then(a.cpa_m.total_cmp(&b.cpa_m))
-            .then(a.other.cmp(&b.other))
-    });
-    CpaTable {
-        tick,
-        sim_time_s,
-        range_m,
-        entries,
-    }
+) -> std::sync::Arc<Cpa> {
+    let mut work = CpaWork::start(ids, states, skip, range_m, max_targets, tick, sim_time_s);
+    std::sync::Arc::new(
+        work.advance(usize::MAX)
+            .expect("one advance over every ship finishes"),
+    )
 }
 
 #[cfg(test)]
@@ -113,15 +384,18 @@ mod tests {
         );
     }
 
-    #[test]
-    fn only_pairs_in_range_and_sorted() {
-        let at = |x: f64, y: f64, psi: f64, u: f64| ShipState {
+    fn at(x: f64, y: f64, psi: f64, u: f64) -> ShipState {
+        ShipState {
             x_m: x,
             y_m: y,
             psi_rad: psi,
             u_mps: u,
             ..Default::default()
-        };
+        }
+    }
+
+    #[test]
+    fn only_pairs_in_range_and_sorted() {
         let states = [
             at(0.0, 0.0, 0.0, 5.0),
             at(4000.0, 3000.0, -std::f64::consts::FRAC_PI_2, 5.0),
@@ -133,9 +407,11 @@ mod tests {
             &states,
             &[false; 4],
             9260.0,
+            40,
             7,
             1.0,
-        );
+        )
+        .to_table();
         let a: Vec<_> = t.of("a").map(|e| e.other.as_str()).collect();
         assert_eq!(a, ["b", "astern"]);
         let ab = t.of("a").next().unwrap();
@@ -146,5 +422,84 @@ mod tests {
         // The ship astern at the same speed: range and CPA 9000, TCPA 0.
         let astern = t.of("astern").next().unwrap();
         assert_eq!((astern.cpa_m, astern.tcpa_s), (9000.0, 0.0));
+        // Ordered by id, then CPA.
+        let ids: Vec<_> = t.entries.iter().map(|e| e.id.as_str()).collect();
+        assert_eq!(ids, ["a", "a", "astern", "b"]);
+        assert_eq!((t.tick, t.max_targets), (7, 40));
+    }
+
+    /// A dense fleet: each ship keeps its nearest `max_targets`, the same ones a brute
+    /// force over every pair picks; the reply and the table agree; the work spread over
+    /// ticks gives the table made at once, bit for bit.
+    #[test]
+    fn the_nearest_targets_of_a_dense_fleet_in_slices() {
+        let n = 900;
+        let states: Vec<ShipState> = (0..n)
+            .map(|i| {
+                let (r, c) = ((i / 30) as f64, (i % 30) as f64);
+                at(
+                    r * 310.0 + c * 7.0,
+                    c * 290.0,
+                    i as f64 * 0.37,
+                    3.0 + (i % 5) as f64,
+                )
+            })
+            .collect();
+        let ids: Vec<String> = (0..n)
+            .map(|i| format!("s{:04}", (i * 7919) % 10_000))
+            .collect();
+        let refs: Vec<&str> = ids.iter().map(String::as_str).collect();
+        let mut skip = vec![false; n];
+        skip[17] = true;
+        let range = 2000.0;
+        let whole = table(&refs, &states, &skip, range, 12, 3, 4.0);
+        let mut work = CpaWork::start(&refs, &states, &skip, range, 12, 3, 4.0);
+        let mut calls = 1;
+        let sliced = loop {
+            match work.advance(100) {
+                Some(t) => break t,
+                None => calls += 1,
+            }
+        };
+        assert_eq!(calls, 9);
+        let whole_json = serde_json::to_string(&whole.table(&|_, _| true)).unwrap();
+        assert_eq!(
+            whole_json,
+            serde_json::to_string(&sliced.table(&|_, _| true)).unwrap()
+        );
+        // The view serialises exactly as the wire type does.
+        let wire = whole.to_table();
+        assert_eq!(whole_json, serde_json::to_string(&wire).unwrap());
+        assert!(wire.entries.len() > 12 * 800, "{}", wire.entries.len());
+        for i in [0usize, 17, 450, 899] {
+            // Brute force: every other active ship within range, nearest 12.
+            let mut near: Vec<(f64, usize)> = (0..n)
+                .filter(|&j| j != i && !skip[j] && !skip[i])
+                .map(|j| {
+                    let (dx, dy) = (states[j].x_m - states[i].x_m, states[j].y_m - states[i].y_m);
+                    (dx * dx + dy * dy, j)
+                })
+                .filter(|&(d2, _)| d2 <= range * range)
+                .collect();
+            near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            near.truncate(12);
+            let mut want: Vec<&str> = near.iter().map(|&(_, j)| refs[j]).collect();
+            want.sort_unstable();
+            let reply = whole.reply(refs[i]);
+            let mut got: Vec<&str> = reply.targets.iter().map(|t| t.other.as_str()).collect();
+            got.sort_unstable();
+            assert_eq!(got, want, "ship {i}");
+            assert!(reply.targets.windows(2).all(|w| w[0].cpa_m <= w[1].cpa_m));
+            let from_table: Vec<&str> = wire.of(refs[i]).map(|e| e.other.as_str()).collect();
+            let in_reply: Vec<&str> = reply.targets.iter().map(|t| t.other.as_str()).collect();
+            assert_eq!(from_table, in_reply);
+        }
+        assert!(whole.reply(refs[17]).targets.is_empty());
+        assert!(whole.reply("nobody").targets.is_empty());
+        // A filtered view lists only the ships it picks.
+        let one = serde_json::to_value(whole.table(&|_, id| id == refs[3])).unwrap();
+        let entries = one["entries"].as_array().unwrap();
+        assert_eq!(entries.len(), 12);
+        assert!(entries.iter().all(|e| e["id"] == refs[3]));
     }
 }

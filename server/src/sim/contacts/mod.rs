@@ -10,8 +10,8 @@
 //!   below zero, or the hull outline on land;
 //! - finds new collisions (`collision`): two hull outlines overlapping, found through a
 //!   grid broad phase;
-//! - once a second of sim time, computes CPA/TCPA between every pair within range
-//!   (`cpa`).
+//! - once a second of sim time, computes each ship's CPA/TCPA to its nearest
+//!   `cpa_max_targets` others within range (`cpa`), spread over ticks for a large fleet.
 //!
 //! Everything here is `+ − × ÷`, comparisons, `libm` and sorted iteration, so a
 //! recording re-simulates to the same bits (`replay --verify`).
@@ -28,7 +28,7 @@ use serde::{Deserialize, Serialize};
 use crate::chart::Chart;
 use crate::physics::{ShipModel, ShipState};
 
-pub use cpa::{CpaEntry, CpaTable};
+pub use cpa::{Cpa, CpaEntry, CpaTable, TableView};
 pub use grounding::{barrass_squat_m, block_coefficient, squat_m};
 
 /// What the session does to two ships that collide.
@@ -51,6 +51,9 @@ pub struct ContactSettings {
     pub collision: CollisionResponse,
     /// Pairs closer than this get a CPA/TCPA each second (default 5 nm); 0 turns it off.
     pub cpa_range_m: f64,
+    /// Each ship's table keeps its nearest this many others (default 40, the tracking
+    /// capacity IMO MSC.192(79) §5.25.2 asks of the largest ships' radars).
+    pub cpa_max_targets: u32,
 }
 
 impl Default for ContactSettings {
@@ -58,6 +61,7 @@ impl Default for ContactSettings {
         ContactSettings {
             collision: CollisionResponse::Continue,
             cpa_range_m: 5.0 * 1852.0,
+            cpa_max_targets: 40,
         }
     }
 }
@@ -72,6 +76,12 @@ impl ContactSettings {
             return Err(format!(
                 "cpa_range_m: {} must be in [0, 100000] m",
                 self.cpa_range_m
+            ));
+        }
+        if !(1..=10_000).contains(&self.cpa_max_targets) {
+            return Err(format!(
+                "cpa_max_targets: {} must be in [1, 10000]",
+                self.cpa_max_targets
             ));
         }
         Ok(())
@@ -103,9 +113,11 @@ pub struct Contacts {
     /// Pairs (ids, in order) overlapping at the last check: a collision is reported
     /// when a pair starts to overlap, not every tick it stays so.
     touching: BTreeSet<(String, String)>,
-    /// The last whole second of sim time CPA was computed for.
+    /// The last whole second of sim time a CPA table was started for.
     cpa_second: Option<i64>,
-    cpa: std::sync::Arc<CpaTable>,
+    /// The table being built, if its ships span more than this tick.
+    cpa_work: Option<cpa::CpaWork>,
+    cpa: std::sync::Arc<Cpa>,
 }
 
 impl Contacts {
@@ -136,8 +148,8 @@ impl Contacts {
         self.touching.retain(|(a, b)| a != id && b != id);
     }
 
-    /// The latest CPA/TCPA table (computed once a second).
-    pub fn cpa(&self) -> std::sync::Arc<CpaTable> {
+    /// The latest finished CPA/TCPA table (started once a second).
+    pub fn cpa(&self) -> std::sync::Arc<Cpa> {
         self.cpa.clone()
     }
 
@@ -213,17 +225,28 @@ impl Contacts {
         self.touching = touching;
         let second = libm::floor(sim_time_s) as i64;
         let mut fresh_cpa = false;
-        if self.settings.cpa_range_m > 0.0 && self.cpa_second != Some(second) {
-            self.cpa_second = Some(second);
-            self.cpa = std::sync::Arc::new(cpa::table(
-                ships.ids,
-                ships.states,
-                ships.skip,
-                self.settings.cpa_range_m,
-                tick,
-                sim_time_s,
-            ));
-            fresh_cpa = true;
+        if self.settings.cpa_range_m > 0.0 {
+            // A new table starts with a new second once the last one is finished: a
+            // fleet larger than SLICE × the ticks in a second gets one every few seconds.
+            if self.cpa_work.is_none() && self.cpa_second != Some(second) {
+                self.cpa_second = Some(second);
+                self.cpa_work = Some(cpa::CpaWork::start(
+                    ships.ids,
+                    ships.states,
+                    ships.skip,
+                    self.settings.cpa_range_m,
+                    self.settings.cpa_max_targets,
+                    tick,
+                    sim_time_s,
+                ));
+            }
+            if let Some(work) = &mut self.cpa_work {
+                if let Some(table) = work.advance(cpa::SLICE) {
+                    self.cpa = std::sync::Arc::new(table);
+                    self.cpa_work = None;
+                    fresh_cpa = true;
+                }
+            }
         }
         (events, fresh_cpa)
     }
@@ -244,5 +267,61 @@ fn event(
         tick,
         error: None,
         detail: Some(detail),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ships::ShipRegistry;
+
+    /// A fleet larger than a slice gets its table over several ticks, marked fresh only
+    /// when it is done, with the snapshot's tick; the next starts with the next second.
+    #[test]
+    fn a_large_fleet_spreads_its_table_over_ticks() {
+        let n = 2 * cpa::SLICE + 500;
+        let model = ShipRegistry::builtin().get("kvlcc2").unwrap();
+        let models = vec![model; n];
+        let ids: Vec<String> = (0..n).map(|i| format!("s{i:05}")).collect();
+        let refs: Vec<&str> = ids.iter().map(String::as_str).collect();
+        let mut states: Vec<ShipState> = (0..n)
+            .map(|i| ShipState {
+                x_m: (i / 50) as f64 * 800.0,
+                y_m: (i % 50) as f64 * 800.0,
+                psi_rad: i as f64,
+                u_mps: 4.0,
+                ..ShipState::default()
+            })
+            .collect();
+        let skip = vec![false; n];
+        let mut contacts = Contacts::new(ContactSettings::default());
+        let mut fresh = Vec::new();
+        for tick in 1..=13u64 {
+            let t = tick as f64 * 0.1;
+            let (_, f) = contacts.after_step(
+                Ships {
+                    ids: &refs,
+                    models: &models,
+                    states: &mut states,
+                    skip: &skip,
+                },
+                None,
+                tick,
+                t,
+            );
+            fresh.push(f);
+            if f {
+                let table = contacts.cpa();
+                assert!(table.len() > 30 * n, "{}", table.len());
+                assert!(table.len() <= 40 * n);
+                // Sim time 0.1 s is second 0, started at tick 1; 1.0 s is second 1 at
+                // tick 10.
+                assert!(table.tick == 1 || table.tick == 10, "{}", table.tick);
+            }
+        }
+        let done: Vec<usize> = (0..fresh.len()).filter(|&k| fresh[k]).collect();
+        // Three slices: ticks 1–3 (done at 3), then 10–12 (done at 12).
+        assert_eq!(done, [2, 11]);
+        assert_eq!(contacts.cpa().tick, 10);
     }
 }

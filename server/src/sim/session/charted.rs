@@ -10,7 +10,7 @@ use super::outbox::{At, Outbox};
 use super::roster::Roster;
 use crate::chart::Chart;
 use crate::error::ApiError;
-use crate::sim::contacts::{Contacts, CpaTable, Ships};
+use crate::sim::contacts::{Contacts, Cpa, Ships};
 use crate::sim::geo::SessionPlane;
 use crate::sim::settings::{SessionSettings, SettingError};
 
@@ -60,7 +60,7 @@ impl Waters {
     }
 
     /// The latest CPA/TCPA table.
-    pub fn cpa(&self) -> Arc<CpaTable> {
+    pub fn cpa(&self) -> Arc<Cpa> {
         self.contacts.cpa()
     }
 
