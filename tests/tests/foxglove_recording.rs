@@ -381,19 +381,39 @@ fn check_layout(rec: &Recorded) {
     }
 }
 
-/// Reads WebSocket messages until `want` returns something, or the deadline passes.
+/// Reads WebSocket messages until `want` returns something, or the deadline passes (the
+/// failure lists what did arrive: this test timed out twice in full CI runs, cause not
+/// yet known).
 fn read_until<T>(
     ws: &mut tungstenite::WebSocket<TcpStream>,
     deadline: Instant,
     mut want: impl FnMut(&tungstenite::Message) -> Option<T>,
 ) -> T {
+    let mut seen: Vec<String> = Vec::new();
     loop {
         assert!(
             Instant::now() < deadline,
-            "timed out waiting on the Foxglove server"
+            "timed out waiting on the Foxglove server; received: {seen:?}"
         );
         match ws.read() {
             Ok(message) => {
+                let summary = match &message {
+                    tungstenite::Message::Text(t) => {
+                        let v: Value = serde_json::from_str(t.as_str()).unwrap_or(Value::Null);
+                        let topics: Vec<&str> = v["channels"]
+                            .as_array()
+                            .into_iter()
+                            .flatten()
+                            .filter_map(|c| c["topic"].as_str())
+                            .collect();
+                        format!("{} {topics:?}", v["op"])
+                    }
+                    tungstenite::Message::Binary(b) => format!("binary op {:?}", b.first()),
+                    other => format!("{other:?}"),
+                };
+                if seen.len() < 40 {
+                    seen.push(summary);
+                }
                 if let Some(found) = want(&message) {
                     return found;
                 }
@@ -436,19 +456,26 @@ async fn the_live_server_speaks_foxglove_sdk_v1() {
             tungstenite::Message::Text(t) => serde_json::from_str::<Value>(t.as_str()).ok(),
             _ => None,
         };
-        let info = read_until(&mut ws, deadline, |m| {
-            text(m).filter(|v| v["op"] == "serverInfo")
-        });
-        assert_eq!(info["name"], "wheelhouse");
-        // Channels are advertised as the session first uses them: wait for /tf.
+        // The server's info and, as the session first uses them, its channels: wait for
+        // both /tf's advertisement and serverInfo, in whichever order they come (the
+        // server may advertise the channels it has as soon as the client is registered,
+        // before its serverInfo is read here).
         let mut advertised: HashMap<String, Value> = HashMap::new();
+        let mut info = None;
         let tf = read_until(&mut ws, deadline, |m| {
-            let v = text(m).filter(|v| v["op"] == "advertise")?;
-            for c in v["channels"].as_array()? {
-                advertised.insert(c["topic"].as_str()?.to_owned(), c.clone());
+            let v = text(m)?;
+            if v["op"] == "serverInfo" {
+                info = Some(v.clone());
             }
+            if v["op"] == "advertise" {
+                for c in v["channels"].as_array()? {
+                    advertised.insert(c["topic"].as_str()?.to_owned(), c.clone());
+                }
+            }
+            info.as_ref()?;
             advertised.get("/tf").cloned()
         });
+        assert_eq!(info.unwrap()["name"], "wheelhouse");
         assert_eq!(tf["schemaName"], "foxglove.FrameTransforms");
         assert_eq!(tf["encoding"], "json");
         let subscribe =

@@ -330,8 +330,21 @@ fn check_complete_recording(bytes: &[u8], script: &Script) {
     }
     let fleet = &topics["/fleet/state"];
     assert_eq!(fleet.len(), 25);
+    // The fleet's Map picture once a second of sim time: the first fleet frame, then
+    // each one a second or more after the last written.
+    let mut due: Vec<u64> = Vec::new();
+    let mut last: Option<f64> = None;
+    for m in fleet {
+        let t = m.json["sim_time_s"].as_f64().unwrap();
+        if last.is_none_or(|l| t - l >= 1.0 - 1e-9) {
+            due.push(m.log_time);
+            last = Some(t);
+        }
+    }
+    assert!(due.len() >= 2, "{due:?}");
     let geojson = &topics["/fleet/geojson"];
-    assert_eq!(geojson.len(), 25);
+    let written: Vec<u64> = geojson.iter().map(|m| m.log_time).collect();
+    assert_eq!(written, due);
     for m in geojson {
         assert_eq!(m.schema, recorder::GEOJSON);
         let collection: Value = serde_json::from_str(m.json["geojson"].as_str().unwrap()).unwrap();
@@ -343,6 +356,29 @@ fn check_complete_recording(bytes: &[u8], script: &Script) {
             .map(|f| f["properties"]["name"].as_str().unwrap())
             .collect();
         assert_eq!(names, ["d", "e"]);
+    }
+
+    // The 3D picture (/tf, /scene) holds the ships with channels of their own only.
+    for m in &topics["/tf"] {
+        for t in m.json["transforms"].as_array().unwrap() {
+            let frame = t["child_frame_id"].as_str().unwrap();
+            assert!(["ship/a", "ship/b", "ship/c"].contains(&frame), "{frame}");
+        }
+    }
+    let tf_ships: std::collections::BTreeSet<&str> = topics["/tf"]
+        .iter()
+        .flat_map(|m| m.json["transforms"].as_array().unwrap())
+        .map(|t| t["child_frame_id"].as_str().unwrap())
+        .collect();
+    assert_eq!(tf_ships.len(), 3, "{tf_ships:?}");
+    assert!(topics["/scene"]
+        .iter()
+        .any(|m| m.json["entities"].as_array().unwrap().len() == 3));
+    for m in &topics["/scene"] {
+        for e in m.json["entities"].as_array().unwrap() {
+            let id = e["id"].as_str().unwrap();
+            assert!(["a", "b", "c"].contains(&id), "{id}");
+        }
     }
 
     // Sequence numbers count per channel from 0; log time is start + sim time.

@@ -69,6 +69,7 @@ impl LivePublisher {
         if !frame.states.is_empty() {
             let tf = FrameTransforms {
                 states: &frame.states,
+                only: None,
                 log_time_ns: time,
             };
             self.send(topics::TF, schemas::FRAME_TRANSFORMS, time, &tf);

@@ -18,7 +18,6 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context};
-use client_proto::ShipState;
 use mcap::records::MessageHeader;
 use mcap::{Compression, WriteOptions, Writer};
 use serde::{Deserialize, Serialize};
@@ -27,7 +26,6 @@ use std::collections::HashSet;
 
 use super::file::FileIdentity;
 use super::foxglove::{FeatureCollection, GeoJson, LocationFix};
-use super::json_seq::Seq;
 use super::layout::{topics, Layout, Route, SchemaIds};
 use super::log::Log;
 use super::scenario::Scenario;
@@ -66,6 +64,11 @@ pub struct Recording {
     /// The GeoJSON text of the fleet, reused from tick to tick.
     geojson: Vec<u8>,
     fleet_indices: Vec<usize>,
+    /// The frame's ships with channels of their own, by index: the ships of `/tf` and
+    /// `/scene`.
+    own_indices: Vec<usize>,
+    /// When `/fleet/geojson` was last written (sim time).
+    fleet_geojson_s: Option<f64>,
     hulls: Hulls,
     /// The ships the last `/scene` message drew, and when (sim time).
     scene_ships: HashSet<String>,
@@ -110,6 +113,12 @@ pub fn chart_attachment_tick(name: &str) -> Option<u64> {
 /// The scene is re-sent at least this often (sim time), for viewers that seek.
 pub const SCENE_REFRESH_S: f64 = 1.0;
 
+/// `/fleet/geojson`, the Map panel's picture of the ships beyond the per-ship channels,
+/// is written at most this often (sim time): at 20 000 ships it is 4.5 MB of JSON a
+/// frame, and a chart of thousands of dots needs no 10 Hz (their states, every tick,
+/// are on `/fleet/state`).
+pub const FLEET_GEOJSON_PERIOD_S: f64 = 1.0;
+
 /// A `/session/environment` message.
 #[derive(Serialize)]
 pub struct EnvironmentRecord<'a> {
@@ -118,14 +127,39 @@ pub struct EnvironmentRecord<'a> {
     pub environment: &'a crate::physics::EnvironmentSpec,
 }
 
-/// A `/fleet/state` message: one tick's states of the ships on the fleet channels.
+/// A `/fleet/state` message: one tick's states of the ships on the fleet channels (what
+/// [`fleet_state_json`] writes; the struct is kept as the test's reference).
+#[cfg(test)]
 #[derive(Serialize)]
-#[serde(bound(serialize = "I: Iterator<Item = &'a ShipState>"))]
-struct FleetState<'a, I: Iterator<Item = &'a ShipState>> {
+#[serde(bound(serialize = "I: Iterator<Item = &'a client_proto::ShipState>"))]
+struct FleetState<'a, I: Iterator<Item = &'a client_proto::ShipState>> {
     tick: u64,
     sim_time_s: f64,
     wall_time_unix_ms: u64,
-    states: Seq<I>,
+    states: super::json_seq::Seq<I>,
+}
+
+/// A `/fleet/state` message, `{"tick","sim_time_s","wall_time_unix_ms","states":[...]}`
+/// of the states at `indices`, into `out`: the bytes serde writes for a [`FleetState`],
+/// made from the frame's state JSON.
+fn fleet_state_json(frame: &TickFrame, indices: &[usize], out: &mut Vec<u8>) {
+    use std::io::Write;
+    out.clear();
+    write!(out, "{{\"tick\":{},\"sim_time_s\":", frame.tick).expect("a Vec takes writes");
+    serde_json::to_writer(&mut *out, &frame.sim_time_s).expect("numbers serialise");
+    write!(
+        out,
+        ",\"wall_time_unix_ms\":{},\"states\":[",
+        frame.wall_time_unix_ms
+    )
+    .expect("a Vec takes writes");
+    for (k, &i) in indices.iter().enumerate() {
+        if k > 0 {
+            out.push(b',');
+        }
+        out.extend_from_slice(frame.state_json(i));
+    }
+    out.extend_from_slice(b"]}");
 }
 
 impl Recording {
@@ -172,6 +206,8 @@ impl Recording {
             buf: Vec::with_capacity(1024),
             geojson: Vec::new(),
             fleet_indices: Vec::new(),
+            own_indices: Vec::new(),
+            fleet_geojson_s: None,
             hulls: hulls_of(info),
             scene_ships: HashSet::new(),
             scene_sent_s: None,
@@ -240,11 +276,13 @@ impl Recording {
     /// Records every state, order and event of `frame`.
     pub fn write_frame(&mut self, frame: &TickFrame) -> anyhow::Result<()> {
         self.fleet_indices.clear();
+        self.own_indices.clear();
         for (index, state) in frame.states.iter().enumerate() {
             match self.layout.route(&mut self.writer, &state.id)? {
                 Route::Own(channels) => {
+                    self.own_indices.push(index);
                     let log_time = self.log_time(state.sim_time_s);
-                    self.write_json(channels.state, log_time, state)?;
+                    self.write_raw(channels.state, log_time, frame.state_json(index))?;
                     self.write_json(
                         channels.location,
                         log_time,
@@ -256,15 +294,21 @@ impl Recording {
         }
         self.write_fleet(frame)?;
         let log_time = self.log_time(frame.sim_time_s);
-        if !frame.states.is_empty() {
+        // The 3D picture holds the ships with channels of their own: 20 000 hulls would
+        // be no picture, and placing them all is 5 MB of JSON a tick.
+        if !self.own_indices.is_empty() {
             let tf = self
                 .layout
                 .shared(&mut self.writer, topics::TF, |s| s.frame_transforms)?;
+            let own = std::mem::take(&mut self.own_indices);
             let transforms = FrameTransforms {
                 states: &frame.states,
+                only: Some(&own),
                 log_time_ns: log_time,
             };
-            self.write_json(tf, log_time, &transforms)?;
+            let written = self.write_json(tf, log_time, &transforms);
+            self.own_indices = own;
+            written?;
         }
         self.write_scene(frame, log_time)?;
         // A file the recorder rolled to starts with the environment in force.
@@ -367,34 +411,30 @@ impl Recording {
 
     /// `/scene`: the hulls, when the fleet changed or the last scene is a second old.
     fn write_scene(&mut self, frame: &TickFrame, log_time: u64) -> anyhow::Result<()> {
-        let changed = frame.states.len() != self.scene_ships.len()
+        let own = || self.own_indices.iter().map(|&i| &frame.states[i]);
+        let changed = self.own_indices.len() != self.scene_ships.len()
             || !frame.removed.is_empty()
-            || frame
-                .states
-                .iter()
-                .any(|s| !self.scene_ships.contains(&s.id));
+            || own().any(|s| !self.scene_ships.contains(&s.id));
         let stale = self
             .scene_sent_s
             .is_none_or(|t| frame.sim_time_s - t >= SCENE_REFRESH_S);
-        if !(changed || stale) || (frame.states.is_empty() && frame.removed.is_empty()) {
+        if !(changed || stale) || (self.own_indices.is_empty() && frame.removed.is_empty()) {
             return Ok(());
         }
         let channel = self
             .layout
             .shared(&mut self.writer, topics::SCENE, |s| s.scene_update)?;
+        let own = self.own_indices.iter().map(|&i| &frame.states[i]);
         let scene = SceneUpdate::new(
-            frame
-                .states
-                .iter()
-                .map(|s| (s.id.as_str(), s.model.as_str())),
+            own.map(|s| (s.id.as_str(), s.model.as_str())),
             frame.removed.iter().map(String::as_str),
             &self.hulls,
             log_time,
         );
         self.write_json(channel, log_time, &scene)?;
         self.scene_ships.clear();
-        self.scene_ships
-            .extend(frame.states.iter().map(|s| s.id.clone()));
+        let own = self.own_indices.iter().map(|&i| frame.states[i].id.clone());
+        self.scene_ships.extend(own);
         self.scene_sent_s = Some(frame.sim_time_s);
         Ok(())
     }
@@ -411,13 +451,19 @@ impl Recording {
         };
         let log_time = self.log_time(frame.sim_time_s);
         let indices = std::mem::take(&mut self.fleet_indices);
-        let states = FleetState {
-            tick: frame.tick,
-            sim_time_s: frame.sim_time_s,
-            wall_time_unix_ms: frame.wall_time_unix_ms,
-            states: Seq::new(indices.iter().map(|&i| &frame.states[i])),
-        };
-        self.write_json(fleet.state, log_time, &states)?;
+        let mut json = std::mem::take(&mut self.buf);
+        fleet_state_json(frame, &indices, &mut json);
+        let written = self.write_raw(fleet.state, log_time, &json);
+        self.buf = json;
+        written?;
+        let due = self
+            .fleet_geojson_s
+            .is_none_or(|t| frame.sim_time_s - t >= FLEET_GEOJSON_PERIOD_S - 1e-9);
+        if !due {
+            self.fleet_indices = indices;
+            return Ok(());
+        }
+        self.fleet_geojson_s = Some(frame.sim_time_s);
         let collection = FeatureCollection {
             states: &frame.states,
             indices: &indices,
@@ -562,4 +608,55 @@ fn write_options(settings: &RecorderSettings, version: &str) -> anyhow::Result<W
         // Single-threaded zstd is faster on small machines and spawns no worker threads.
         .compression_threads(0)
         .library(format!("wheelhouse/{version} {}", mcap::LIBRARY_IDENTIFIER)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use client_proto::ShipState;
+
+    /// The fleet message made from the frame's state JSON is the bytes serde writes for
+    /// the struct, and each state's JSON is the state's own.
+    #[test]
+    fn the_fleet_message_is_what_serde_writes() {
+        let mut frame = TickFrame {
+            tick: 42,
+            sim_time_s: 4.2,
+            wall_time_unix_ms: 1_797_525_948_346,
+            ..TickFrame::default()
+        };
+        for (i, id) in ["a", "b\"q", "c", "d"].iter().enumerate() {
+            let mut s = ShipState::at_rest(id, "kvlcc2");
+            s.x_m = i as f64 * 0.1 + 1e-7;
+            s.heading_deg = 359.999_999_9;
+            frame.states.push(s);
+        }
+        let indices = [1, 3];
+        let mut out = Vec::new();
+        fleet_state_json(&frame, &indices, &mut out);
+        let want = serde_json::to_vec(&FleetState {
+            tick: frame.tick,
+            sim_time_s: frame.sim_time_s,
+            wall_time_unix_ms: frame.wall_time_unix_ms,
+            states: super::super::json_seq::Seq::new(indices.iter().map(|&i| &frame.states[i])),
+        })
+        .unwrap();
+        assert_eq!(
+            String::from_utf8(out).unwrap(),
+            String::from_utf8(want).unwrap()
+        );
+        for (i, s) in frame.states.iter().enumerate() {
+            assert_eq!(
+                frame.state_json(i),
+                serde_json::to_vec(s).unwrap().as_slice()
+            );
+        }
+        // A clone starts without the bytes, so a changed copy is written as it is.
+        let mut copy = frame.clone();
+        copy.states[0].x_m = 5.0;
+        assert_eq!(
+            copy.state_json(0),
+            serde_json::to_vec(&copy.states[0]).unwrap().as_slice()
+        );
+    }
 }

@@ -88,18 +88,29 @@ fn transform(state: &ShipState, log_time_ns: u64) -> FrameTransform<'_> {
     }
 }
 
-/// `foxglove.FrameTransforms` for every ship of a tick.
+/// `foxglove.FrameTransforms` for the ships of a tick: all of them, or those at `only`.
 pub struct FrameTransforms<'a> {
     pub states: &'a [ShipState],
+    /// Indices into `states` of the ships to place (`None`: every ship).
+    pub only: Option<&'a [usize]>,
     pub log_time_ns: u64,
 }
 
 impl Serialize for FrameTransforms<'_> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeStruct;
-        let transforms = self.states.iter().map(|s| transform(s, self.log_time_ns));
+        let t = self.log_time_ns;
         let mut message = serializer.serialize_struct("FrameTransforms", 1)?;
-        message.serialize_field("transforms", &Seq::new(transforms))?;
+        match self.only {
+            None => {
+                let transforms = self.states.iter().map(|s| transform(s, t));
+                message.serialize_field("transforms", &Seq::new(transforms))?;
+            }
+            Some(only) => {
+                let transforms = only.iter().map(|&i| transform(&self.states[i], t));
+                message.serialize_field("transforms", &Seq::new(transforms))?;
+            }
+        }
         message.end()
     }
 }
@@ -119,6 +130,7 @@ mod tests {
         s.y_m = 20.0;
         let v: Value = serde_json::to_value(FrameTransforms {
             states: std::slice::from_ref(&s),
+            only: None,
             log_time_ns: 2_000_000_001,
         })
         .unwrap();
@@ -144,6 +156,7 @@ mod tests {
         s.heading_deg = 0.0;
         let v: Value = serde_json::to_value(FrameTransforms {
             states: std::slice::from_ref(&s),
+            only: None,
             log_time_ns: 0,
         })
         .unwrap();

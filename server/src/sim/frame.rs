@@ -4,7 +4,7 @@
 //! (recorder, Zenoh publisher, the HTTP API's latest snapshot, the live Foxglove view);
 //! a sink must never block the loop.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use client_proto::{HelmRecord, SessionEvent, ShipEvent, ShipState};
 use wheelhouse_physics::EnvironmentSpec;
@@ -40,6 +40,52 @@ pub struct TickFrame {
     /// every few seconds for a fleet beyond `contacts::cpa::SLICE` × the tick rate).
     pub cpa: Arc<crate::sim::contacts::Cpa>,
     pub cpa_fresh: bool,
+    /// Each state's JSON, made once by the first sink that asks ([`TickFrame::state_json`]).
+    pub states_json: StatesJson,
+}
+
+impl TickFrame {
+    /// The JSON of `states[i]`, exactly as `serde_json` writes a `ShipState`. The first
+    /// call serialises every state of the frame once, for all sinks: the recorder and the
+    /// Zenoh publisher each wrote all of them before (at 20 000 ships, 11 MB a tick).
+    /// A frame's states must not change once a sink has it (the sinks get it as an `Arc`).
+    pub fn state_json(&self, i: usize) -> &[u8] {
+        let encoded = self.states_json.0.get_or_init(|| {
+            let mut bytes = Vec::with_capacity(self.states.len() * 640);
+            let mut ends = Vec::with_capacity(self.states.len());
+            for state in &self.states {
+                serde_json::to_writer(&mut bytes, state).expect("states serialise");
+                ends.push(bytes.len());
+            }
+            Encoded { bytes, ends }
+        });
+        let start = if i == 0 { 0 } else { encoded.ends[i - 1] };
+        &encoded.bytes[start..encoded.ends[i]]
+    }
+}
+
+/// The states' JSON of one frame, made on first use. A clone starts empty, so that a
+/// frame copied and then changed (tests, replay) never carries stale bytes.
+#[derive(Default)]
+pub struct StatesJson(OnceLock<Encoded>);
+
+struct Encoded {
+    bytes: Vec<u8>,
+    /// End of each state's bytes.
+    ends: Vec<usize>,
+}
+
+impl Clone for StatesJson {
+    fn clone(&self) -> Self {
+        StatesJson::default()
+    }
+}
+
+impl std::fmt::Debug for StatesJson {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let made = self.0.get().map(|e| e.bytes.len());
+        f.debug_struct("StatesJson").field("bytes", &made).finish()
+    }
 }
 
 /// A consumer of tick frames. `offer` must return at once: a sink that cannot keep up

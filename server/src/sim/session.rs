@@ -582,6 +582,7 @@ impl Session {
             chart_changed,
             cpa: self.waters.cpa(),
             cpa_fresh,
+            states_json: Default::default(),
         }
     }
 }

@@ -10,8 +10,6 @@
 
 use std::io::Write;
 
-use client_proto::ShipState;
-
 /// Most states in one fleet sample.
 pub const FLEET_SAMPLE_STATES: usize = 500;
 
@@ -23,8 +21,9 @@ pub struct FleetSample {
 }
 
 impl FleetSample {
-    /// Adds a state, opening a new sample for tick `tick` if none is open.
-    pub fn push(&mut self, tick: u64, sim_time_s: f64, state: &ShipState) {
+    /// Adds a state (its JSON, as the frame made it once for every sink), opening a new
+    /// sample for tick `tick` if none is open.
+    pub fn push(&mut self, tick: u64, sim_time_s: f64, state_json: &[u8]) {
         if self.states == 0 {
             self.buf.clear();
             write!(self.buf, "{{\"tick\":{tick},\"sim_time_s\":").expect("a Vec takes writes");
@@ -33,7 +32,7 @@ impl FleetSample {
         } else {
             self.buf.push(b',');
         }
-        serde_json::to_writer(&mut self.buf, state).expect("states serialise");
+        self.buf.extend_from_slice(state_json);
         self.states += 1;
     }
 
@@ -56,6 +55,7 @@ impl FleetSample {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use client_proto::ShipState;
 
     #[derive(serde::Deserialize)]
     struct Fleet {
@@ -73,7 +73,7 @@ mod tests {
             .collect();
         let mut seen = Vec::new();
         for state in &states {
-            sample.push(7, 0.7, state);
+            sample.push(7, 0.7, &serde_json::to_vec(state).unwrap());
             if sample.is_full() {
                 seen.push(sample.finish().unwrap().to_vec());
             }

@@ -158,15 +158,14 @@ impl Publishing {
 
     /// Every state once: on its ship's own key, or in one of the tick's fleet samples.
     async fn publish_states(&mut self, frame: &TickFrame) {
-        for state in &frame.states {
+        for (i, state) in frame.states.iter().enumerate() {
             match self.state_keys.route(&self.session, &state.id).await {
                 Route::Own(key) => {
-                    self.buf.clear();
-                    serde_json::to_writer(&mut self.buf, state).expect("states serialise");
-                    put(&self.session, key, &self.buf, &state.id).await;
+                    put(&self.session, key, frame.state_json(i), &state.id).await;
                 }
                 Route::Fleet => {
-                    self.fleet.push(frame.tick, frame.sim_time_s, state);
+                    self.fleet
+                        .push(frame.tick, frame.sim_time_s, frame.state_json(i));
                     if self.fleet.is_full() {
                         self.put_fleet().await;
                     }
