@@ -51,13 +51,12 @@ impl TickFrame {
     /// A frame's states must not change once a sink has it (the sinks get it as an `Arc`).
     pub fn state_json(&self, i: usize) -> &[u8] {
         let encoded = self.states_json.0.get_or_init(|| {
-            let mut bytes = Vec::with_capacity(self.states.len() * 640);
-            let mut ends = Vec::with_capacity(self.states.len());
+            let mut e = Encoded::take();
             for state in &self.states {
-                serde_json::to_writer(&mut bytes, state).expect("states serialise");
-                ends.push(bytes.len());
+                serde_json::to_writer(&mut e.bytes, state).expect("states serialise");
+                e.ends.push(e.bytes.len());
             }
-            Encoded { bytes, ends }
+            e
         });
         let start = if i == 0 { 0 } else { encoded.ends[i - 1] };
         &encoded.bytes[start..encoded.ends[i]]
@@ -69,10 +68,41 @@ impl TickFrame {
 #[derive(Default)]
 pub struct StatesJson(OnceLock<Encoded>);
 
+#[derive(Default)]
 struct Encoded {
     bytes: Vec<u8>,
     /// End of each state's bytes.
     ends: Vec<usize>,
+}
+
+/// Buffers of frames gone, for the next frames: a 20 000-ship frame's JSON is 12 MB, and
+/// allocating and freeing that every tick (the allocator maps and unmaps it) costs page
+/// faults and cross-core TLB flushes that slowed the tick loop.
+static SPARE: std::sync::Mutex<Vec<Encoded>> = std::sync::Mutex::new(Vec::new());
+
+/// Spare buffers kept: about the frames the sinks hold at once when they keep up.
+const SPARE_BUFFERS: usize = 4;
+
+impl Encoded {
+    fn take() -> Encoded {
+        let spare = SPARE.lock().ok().and_then(|mut spare| spare.pop());
+        let mut e = spare.unwrap_or_default();
+        e.bytes.clear();
+        e.ends.clear();
+        e
+    }
+}
+
+impl Drop for StatesJson {
+    fn drop(&mut self) {
+        if let Some(e) = self.0.take() {
+            if let Ok(mut spare) = SPARE.lock() {
+                if spare.len() < SPARE_BUFFERS {
+                    spare.push(e);
+                }
+            }
+        }
+    }
 }
 
 impl Clone for StatesJson {

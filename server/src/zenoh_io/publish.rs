@@ -45,6 +45,12 @@ pub struct Publishing {
     undeclarable: HashSet<String>,
     buf: Vec<u8>,
     fleet: FleetSample,
+    /// More frames were queued when this one was taken: declare presence sparingly.
+    behind: bool,
+    /// The declared `{prefix}/ships/{id}/cpa` keys: a put on an undeclared key is matched
+    /// against the whole routing tree, every ship's tokens included (at 20 000 ships,
+    /// the 1 000 CPA puts a second took most of a core).
+    cpa_keys: HashMap<String, KeyExpr<'static>>,
 }
 
 impl Publishing {
@@ -67,6 +73,8 @@ impl Publishing {
             undeclarable: HashSet::new(),
             buf: Vec::with_capacity(1024),
             fleet: FleetSample::default(),
+            behind: false,
+            cpa_keys: HashMap::new(),
         }
     }
 
@@ -80,7 +88,12 @@ impl Publishing {
         loop {
             tokio::select! {
                 frame = frames.recv() => match frame {
-                    Some(frame) => self.publish(&frame).await,
+                    Some(frame) => {
+                        // Frames already waiting: the states come first, and presence
+                        // gets one ship this frame (it still comes online).
+                        self.behind = !frames.is_empty();
+                        self.publish(&frame).await
+                    }
                     None => break,
                 },
                 _ = &mut shutdown => {
@@ -141,12 +154,25 @@ impl Publishing {
             .filter(|id| self.state_keys.has_own(id))
             .collect();
         for id in ships {
+            let key = match self.cpa_keys.get(id) {
+                Some(key) => key.clone(),
+                None => match self.session.declare_keyexpr(self.keys.cpa(id)).await {
+                    Ok(key) => {
+                        self.cpa_keys.insert(id.to_owned(), key.clone());
+                        key
+                    }
+                    Err(e) => {
+                        tracing::warn!(ship = %id, "cannot declare a cpa key: {e}");
+                        continue;
+                    }
+                },
+            };
             let body = table.reply(id);
             self.buf.clear();
             serde_json::to_writer(&mut self.buf, &body).expect("cpa serialises");
             let sent = self
                 .session
-                .put(self.keys.cpa(id), self.buf.as_slice())
+                .put(key, self.buf.as_slice())
                 .congestion_control(CongestionControl::Drop)
                 .encoding(Encoding::APPLICATION_JSON)
                 .await;
@@ -191,7 +217,9 @@ impl Publishing {
     }
 
     /// Declares the tokens of ships that have none yet, for at most the budget (and at
-    /// least one ship, so that even a slow fleet comes online).
+    /// least one ship, so that even a slow fleet comes online); only that one when frames
+    /// are waiting, so that declaring never costs states (at 20 000 ships the budget,
+    /// spent every frame, was 40 % of a core and the publisher refused half the frames).
     async fn declare_presence(&mut self, frame: &TickFrame) {
         let declare_until = Instant::now() + self.declare_budget;
         let mut declared = 0;
@@ -200,7 +228,7 @@ impl Publishing {
             if self.ships.contains_key(&state.id) || self.undeclarable.contains(&state.id) {
                 continue;
             }
-            if declared > 0 && Instant::now() >= declare_until {
+            if declared > 0 && (self.behind || Instant::now() >= declare_until) {
                 waiting += 1;
                 continue;
             }

@@ -297,23 +297,23 @@ impl CpaWork {
         let [x, y] = s.pos[i];
         let (cn, ce) = (cell(x), cell(y));
         self.near.clear();
+        // The grid is sorted by (north cell, east cell): the three cells of a row are
+        // one run of it, found with one search.
         for dn in -1..=1 {
-            for de in -1..=1 {
-                let key = (cn + dn, ce + de);
-                let from = s.grid.partition_point(|&(n, e, _)| (n, e) < key);
-                for &(_, _, j) in s.grid[from..]
-                    .iter()
-                    .take_while(|&&(n, e, _)| (n, e) == key)
-                {
-                    if j as usize == i {
-                        continue;
-                    }
-                    let [xj, yj] = s.pos[j as usize];
-                    let (dx, dy) = (xj - x, yj - y);
-                    let d2 = dx * dx + dy * dy;
-                    if d2 <= range * range {
-                        self.near.push((d2, j));
-                    }
+            let row = cn + dn;
+            let from = s.grid.partition_point(|&(n, e, _)| (n, e) < (row, ce - 1));
+            let run = s.grid[from..]
+                .iter()
+                .take_while(|&&(n, e, _)| n == row && e <= ce + 1);
+            for &(_, _, j) in run {
+                if j as usize == i {
+                    continue;
+                }
+                let [xj, yj] = s.pos[j as usize];
+                let (dx, dy) = (xj - x, yj - y);
+                let d2 = dx * dx + dy * dy;
+                if d2 <= range * range {
+                    self.near.push((d2, j));
                 }
             }
         }
