@@ -1,8 +1,8 @@
 //! Tick frames as Foxglove messages: the recording's topics, schemas and JSON, live.
 //!
 //! Channels are created the first time they have something to say, as in the recording:
-//! `/ships/{id}/state|location|helm` for the first `per_ship_channel_limit` ships (the
-//! others still appear on `/tf` and `/scene`), `/tf`, `/scene`, `/session/events`,
+//! `/ships/{id}/state|location|helm`, `/tf` and `/scene` for the first
+//! `per_ship_channel_limit` ships (as in the recording), `/session/events`,
 //! `/session/actions`, `/session/log` and `/session/environment`. Serialising is skipped
 //! for a channel no viewer subscribes to, so an idle live server costs next to nothing.
 
@@ -49,13 +49,15 @@ impl LivePublisher {
     /// Publishes every message of `frame`.
     pub fn publish(&mut self, frame: &TickFrame) {
         let time = log_time_ns(self.started_unix_ns, frame.sim_time_s);
-        for state in &frame.states {
+        let mut own = Vec::with_capacity(frame.states.len().min(self.per_ship_limit));
+        for (i, state) in frame.states.iter().enumerate() {
             if !self.own_channels.contains(&state.id) {
                 if self.own_channels.len() >= self.per_ship_limit {
                     continue;
                 }
                 self.own_channels.insert(state.id.clone());
             }
+            own.push(i);
             let state_topic = format!("/ships/{}/state", state.id);
             self.send(&state_topic, schemas::SHIP_STATE, time, state);
             let location = format!("/ships/{}/location", state.id);
@@ -66,15 +68,16 @@ impl LivePublisher {
                 &LocationFix::of(state, time),
             );
         }
-        if !frame.states.is_empty() {
+        // As in the recording: the 3D picture holds the ships with channels of their own.
+        if !own.is_empty() {
             let tf = FrameTransforms {
                 states: &frame.states,
-                only: None,
+                only: Some(&own),
                 log_time_ns: time,
             };
             self.send(topics::TF, schemas::FRAME_TRANSFORMS, time, &tf);
         }
-        self.publish_scene(frame, time);
+        self.publish_scene(frame, &own, time);
         for record in &frame.helm {
             let topic = if self.own_channels.contains(&record.id) {
                 format!("/ships/{}/helm", record.id)
@@ -116,32 +119,26 @@ impl LivePublisher {
         }
     }
 
-    fn publish_scene(&mut self, frame: &TickFrame, time: u64) {
-        let changed = frame.states.len() != self.scene_ships.len()
+    fn publish_scene(&mut self, frame: &TickFrame, own: &[usize], time: u64) {
+        let ships = || own.iter().map(|&i| &frame.states[i]);
+        let changed = own.len() != self.scene_ships.len()
             || !frame.removed.is_empty()
-            || frame
-                .states
-                .iter()
-                .any(|s| !self.scene_ships.contains(&s.id));
+            || ships().any(|s| !self.scene_ships.contains(&s.id));
         let stale = self
             .scene_sent_s
             .is_none_or(|t| (frame.sim_time_s - t).abs() >= SCENE_REFRESH_S);
-        if !(changed || stale) || (frame.states.is_empty() && frame.removed.is_empty()) {
+        if !(changed || stale) || (own.is_empty() && frame.removed.is_empty()) {
             return;
         }
         let scene = SceneUpdate::new(
-            frame
-                .states
-                .iter()
-                .map(|s| (s.id.as_str(), s.model.as_str())),
+            ships().map(|s| (s.id.as_str(), s.model.as_str())),
             frame.removed.iter().map(String::as_str),
             &self.hulls,
             time,
         );
         self.send(topics::SCENE, schemas::SCENE_UPDATE, time, &scene);
         self.scene_ships.clear();
-        self.scene_ships
-            .extend(frame.states.iter().map(|s| s.id.clone()));
+        self.scene_ships.extend(ships().map(|s| s.id.clone()));
         self.scene_sent_s = Some(frame.sim_time_s);
     }
 
