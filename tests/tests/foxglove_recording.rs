@@ -480,14 +480,7 @@ async fn a_viewer_that_never_reads_does_not_slow_the_tick_loop() {
     // server's queues for this viewer fill, and it is cut off or loses messages.
     let stuck = tokio::task::spawn_blocking(move || {
         let stream = TcpStream::connect(("127.0.0.1", port)).unwrap();
-        let mut request = tungstenite::client::IntoClientRequest::into_client_request(format!(
-            "ws://127.0.0.1:{port}"
-        ))
-        .unwrap();
-        request
-            .headers_mut()
-            .insert("Sec-WebSocket-Protocol", "foxglove.sdk.v1".parse().unwrap());
-        let (mut ws, _) = tungstenite::client(request, stream).unwrap();
+        let (mut ws, _) = viewer(stream, port);
         let subs: Vec<Value> = (1..400).map(|i| json!({"id": i, "channelId": i})).collect();
         let subscribe = json!({"op": "subscribe", "subscriptions": subs});
         ws.send(tungstenite::Message::Text(subscribe.to_string().into()))
@@ -520,14 +513,7 @@ fn probe_live_server(port: u16, seconds: u64) -> usize {
     stream
         .set_read_timeout(Some(Duration::from_millis(200)))
         .unwrap();
-    let mut request = tungstenite::client::IntoClientRequest::into_client_request(format!(
-        "ws://127.0.0.1:{port}"
-    ))
-    .unwrap();
-    request
-        .headers_mut()
-        .insert("Sec-WebSocket-Protocol", "foxglove.sdk.v1".parse().unwrap());
-    let (mut ws, response) = tungstenite::client(request, stream).expect("handshake");
+    let (mut ws, response) = viewer(stream, port);
     assert_eq!(
         response.headers()["sec-websocket-protocol"],
         "foxglove.sdk.v1"
@@ -574,4 +560,22 @@ fn probe_live_server(port: u16, seconds: u64) -> usize {
     assert_eq!(payload["transforms"].as_array().unwrap().len(), 2);
     let _ = ws.close(None);
     received
+}
+
+/// A WebSocket handshake with the live server on `stream`, asking for `foxglove.sdk.v1`.
+fn viewer(
+    stream: TcpStream,
+    port: u16,
+) -> (
+    tungstenite::WebSocket<TcpStream>,
+    tungstenite::handshake::client::Response,
+) {
+    let mut request = tungstenite::client::IntoClientRequest::into_client_request(format!(
+        "ws://127.0.0.1:{port}"
+    ))
+    .unwrap();
+    request
+        .headers_mut()
+        .insert("Sec-WebSocket-Protocol", "foxglove.sdk.v1".parse().unwrap());
+    tungstenite::client(request, stream).expect("handshake")
 }

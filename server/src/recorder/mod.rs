@@ -18,6 +18,7 @@
 //! All messages are JSON with a JSON schema; `log_time` is the session start plus sim time.
 
 mod file;
+mod fleet_state;
 mod foxglove;
 mod handle;
 mod json_seq;

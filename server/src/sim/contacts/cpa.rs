@@ -347,27 +347,16 @@ impl CpaWork {
     }
 }
 
-/// The whole table of a fleet at once (the tests).
-#[cfg(test)]
-fn table(
-    ids: &[&str],
-    states: &[ShipState],
-    skip: &[bool],
-    range_m: f64,
-    max_targets: u32,
-    tick: u64,
-    sim_time_s: f64,
-) -> std::sync::Arc<Cpa> {
-    let mut work = CpaWork::start(ids, states, skip, range_m, max_targets, tick, sim_time_s);
-    std::sync::Arc::new(
-        work.advance(usize::MAX)
-            .expect("one advance over every ship finishes"),
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The whole table of a fleet at once.
+    fn table(work: CpaWork) -> Cpa {
+        let mut work = work;
+        work.advance(usize::MAX)
+            .expect("one advance over every ship finishes")
+    }
 
     #[test]
     fn a_hand_calculation() {
@@ -402,15 +391,16 @@ mod tests {
             at(50_000.0, 0.0, 0.0, 5.0),
             at(-9000.0, 0.0, 0.0, 5.0),
         ];
-        let t = table(
-            &["a", "b", "far", "astern"],
+        let ids = ["a", "b", "far", "astern"];
+        let t = table(CpaWork::start(
+            &ids,
             &states,
             &[false; 4],
             9260.0,
             40,
             7,
             1.0,
-        )
+        ))
         .to_table();
         let a: Vec<_> = t.of("a").map(|e| e.other.as_str()).collect();
         assert_eq!(a, ["b", "astern"]);
@@ -452,7 +442,7 @@ mod tests {
         let mut skip = vec![false; n];
         skip[17] = true;
         let range = 2000.0;
-        let whole = table(&refs, &states, &skip, range, 12, 3, 4.0);
+        let whole = table(CpaWork::start(&refs, &states, &skip, range, 12, 3, 4.0));
         let mut work = CpaWork::start(&refs, &states, &skip, range, 12, 3, 4.0);
         let mut calls = 1;
         let sliced = loop {
