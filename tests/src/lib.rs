@@ -205,3 +205,36 @@ pub fn rewrite_recording(
     }
     writer.finish().unwrap();
 }
+
+/// Standard base64 (with padding), as both WebDriver protocols send screenshots.
+pub fn base64_decode(text: &str) -> Option<Vec<u8>> {
+    let value = |c: u8| match c {
+        b'A'..=b'Z' => Some(c - b'A'),
+        b'a'..=b'z' => Some(c - b'a' + 26),
+        b'0'..=b'9' => Some(c - b'0' + 52),
+        b'+' => Some(62),
+        b'/' => Some(63),
+        _ => None,
+    };
+    let bytes: Vec<u8> = text.bytes().filter(|b| !b.is_ascii_whitespace()).collect();
+    let mut out = Vec::with_capacity(bytes.len() / 4 * 3);
+    for chunk in bytes.chunks(4) {
+        let pad = chunk.iter().rev().take_while(|&&b| b == b'=').count();
+        let mut n = 0u32;
+        for (i, &b) in chunk.iter().enumerate() {
+            let v = if b == b'=' { 0 } else { value(b)? };
+            n |= u32::from(v) << (18 - 6 * i);
+        }
+        let got = [(n >> 16) as u8, (n >> 8) as u8, n as u8];
+        out.extend_from_slice(&got[..3 - pad.min(2)]);
+    }
+    Some(out)
+}
+
+#[test]
+fn base64_round_trips_known_values() {
+    assert_eq!(base64_decode("aGVsbG8=").unwrap(), b"hello");
+    assert_eq!(base64_decode("aGk=").unwrap(), b"hi");
+    assert_eq!(base64_decode("YWJj").unwrap(), b"abc");
+    assert!(base64_decode("a$==").is_none());
+}

@@ -430,18 +430,7 @@ function onEvent(e) {
     const d = e.detail || {};
     const mine = d.id === shipId || d.ship === shipId;
     const general = ["pause", "resume", "time_scale", "tick_hz", "environment"].includes(e.kind);
-    if (mine || general) addEvent(e.kind, describeSession(e), "info", e.author);
-  }
-}
-
-function describeSession(e) {
-  const d = e.detail || {};
-  switch (e.kind) {
-    case "pause": return "session paused";
-    case "resume": return "session resumed";
-    case "time_scale": return `time scale ${d.time_scale ?? ""}×`;
-    case "environment": return `wind ${fmt.fixed(d.wind_speed_mps, 1)} m/s from ${fmt.bearing(d.wind_from_deg)}°, current ${fmt.fixed(d.current_speed_mps, 1)} m/s`;
-    default: return JSON.stringify(d).slice(0, 160);
+    if (mine || general) addEvent(e.kind, fmt.describeSession(e), "info", e.author);
   }
 }
 

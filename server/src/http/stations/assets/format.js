@@ -80,3 +80,33 @@ export function logEvent(list, { time, kind, text, level = "info", author }, kee
   list.prepend(li);
   while (list.children.length > keep) list.lastChild.remove();
 }
+
+/** A session event's `detail` in words, as an instructor or a bridge reads it in a log. */
+export function describeSession(e) {
+  const d = e.detail || {};
+  const p = d.place || {};
+  switch (e.kind) {
+    case "pause": return "session paused";
+    case "resume": return "session resumed";
+    case "time_scale": return `time scale ${d.time_scale ?? "?"}×`;
+    case "environment":
+      return `wind ${fixed(d.wind_speed_mps, 1)} m/s from ${bearing(d.wind_from_deg)}°, current ${fixed(d.current_speed_mps, 1)} m/s toward ${bearing(d.current_toward_deg)}°`;
+    case "place_ship": {
+      const parts = [];
+      if (Number.isFinite(p.lat_deg) && Number.isFinite(p.lon_deg)) parts.push(`at ${lat(p.lat_deg)} ${lon(p.lon_deg)}`);
+      if (Number.isFinite(p.heading_deg)) parts.push(`heading ${bearing(p.heading_deg)}°`);
+      if (Number.isFinite(p.speed_mps)) parts.push(`${fixed(p.speed_mps / 0.514444, 1)} kn`);
+      if (Number.isFinite(p.rps)) parts.push(`${fixed(p.rps, 2)} rps`);
+      return `${d.id} placed${parts.length ? ` ${parts.join(", ")}` : ""}`;
+    }
+    case "autopilot":
+      return `${d.id}: heading hold ${bearing(d.heading_deg)}°${Number.isFinite(d.rps) ? `, ${fixed(d.rps, 2)} rps` : ""}`;
+    case "create_ship": return `${d.id} (${d.model ?? "?"}) entered the session`;
+    case "remove_ship": return `${d.id} removed from the session`;
+    case "manoeuvre_started": return `${d.ship}: ${(d.spec && d.spec.kind) || ""} manoeuvre ${d.manoeuvre} started`;
+    case "manoeuvre_cancelled": return `${d.ship}: manoeuvre ${d.manoeuvre} cancelled`;
+    case "chart":
+      return `chart ${d.name ? `"${d.name}" ` : ""}in force: ${d.land ?? 0} land, ${d.depth_areas ?? 0} depth areas, ${d.soundings ?? 0} soundings`;
+    default: return JSON.stringify(d).slice(0, 200);
+  }
+}

@@ -271,6 +271,8 @@ function draw(now) {
 
 function onFleet(f) {
   fleet = { ...f, at: performance.now() };
+  // The sim object comes only when the clock's settings change; the time runs on here.
+  if (Number.isFinite(f.sim_time_s)) fmt.setText("sim-time", fmt.simTime(f.sim_time_s));
   fmt.setText("ship-count", String(f.ships.length));
   const keepTracks = f.ships.length <= TRACKS_UP_TO;
   const present = new Set();
@@ -520,14 +522,7 @@ function onEvent(e) {
     return;
   }
   const d = e.detail || {};
-  let text;
-  switch (e.kind) {
-    case "pause": text = "session paused"; break;
-    case "resume": text = "session resumed"; break;
-    case "time_scale": text = `time scale ${d.time_scale}×`; break;
-    case "environment": text = `wind ${fmt.fixed(d.wind_speed_mps, 1)} m/s from ${fmt.bearing(d.wind_from_deg)}°, current ${fmt.fixed(d.current_speed_mps, 1)} m/s toward ${fmt.bearing(d.current_toward_deg)}°`; break;
-    default: text = JSON.stringify(d).slice(0, 200);
-  }
+  const text = fmt.describeSession(e);
   if (e.kind === "create_ship" && d.id) learnModel(d.id);
   log(e.kind, text, "info", e.author);
 }
