@@ -9,7 +9,7 @@
 
 use std::future::Future;
 use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
+use std::process::Child;
 use std::time::{Duration, Instant};
 
 use serde_json::{json, Value};
@@ -88,45 +88,10 @@ impl Drop for Browser {
 impl Browser {
     async fn open(test: &str) -> Option<Browser> {
         let (chromium, driver_bin) = tools(test)?;
-        let port = wheelhouse_tests::free_port();
         let profile = wheelhouse_tests::scratch_dir("stations", test);
-        let mut driver = Command::new(&driver_bin)
-            .arg(format!("--port={port}"))
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("chromedriver starts");
-        let url = format!("http://127.0.0.1:{port}");
-        let deadline = Instant::now() + PATIENCE;
-        while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
-            if Instant::now() > deadline {
-                let _ = driver.kill();
-                panic!("chromedriver did not listen on {port}");
-            }
-            tokio::time::sleep(Duration::from_millis(100)).await;
-        }
-        let args = wheelhouse_tests::chromium::FLAGS
-            .iter()
-            .chain(&[
-                "--disable-dev-shm-usage",
-                "--window-size=1280,800",
-                "--hide-scrollbars",
-            ])
-            .map(|s| s.to_string())
-            .chain([format!("--user-data-dir={}", profile.display())])
-            .collect::<Vec<_>>();
-        let caps = json!({
-            "browserName": "chrome",
-            "goog:chromeOptions": { "binary": chromium, "args": args },
-            "goog:loggingPrefs": { "browser": "ALL" },
-        });
-        let client = match webdriver::Session::new(&url, caps).await {
-            Ok(c) => c,
-            Err(e) => {
-                let _ = driver.kill();
-                panic!("{test}: no browser session through chromedriver: {e}");
-            }
-        };
+        let (driver, client) = webdriver::chromium(&chromium, &driver_bin, &profile, (1280, 800))
+            .await
+            .unwrap_or_else(|e| panic!("{test}: {e}"));
         let shots = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/screenshots");
         std::fs::create_dir_all(&shots).unwrap();
         Some(Browser {

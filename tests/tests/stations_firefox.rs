@@ -13,7 +13,7 @@
 //! say they were skipped otherwise.
 
 use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
+use std::process::Child;
 use std::time::{Duration, Instant};
 
 use serde_json::{json, Value};
@@ -27,48 +27,8 @@ use bidi::Bidi;
 /// How long a page may take to show what a step waits for.
 const PATIENCE: Duration = Duration::from_secs(20);
 
-/// How long Firefox may take to start and listen (its first start creates the profile).
-const START_PATIENCE: Duration = Duration::from_secs(90);
-
 /// One browser at a time: the machine running the suite may have two cores.
 static ONE_BROWSER: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-/// The profile's preferences: no update, telemetry, safe-browsing, captive-portal,
-/// prefetch or remote-settings traffic, DNS over HTTPS off, and every non-loopback
-/// request sent to a closed loopback port (Firefox never proxies loopback itself).
-const PREFS: &str = r#"
-user_pref("browser.shell.checkDefaultBrowser", false);
-user_pref("browser.startup.homepage_override.mstone", "ignore");
-user_pref("browser.aboutwelcome.enabled", false);
-user_pref("app.update.disabledForTesting", true);
-user_pref("app.normandy.enabled", false);
-user_pref("datareporting.policy.dataSubmissionEnabled", false);
-user_pref("datareporting.healthreport.uploadEnabled", false);
-user_pref("toolkit.telemetry.enabled", false);
-user_pref("browser.safebrowsing.malware.enabled", false);
-user_pref("browser.safebrowsing.phishing.enabled", false);
-user_pref("browser.safebrowsing.downloads.enabled", false);
-user_pref("extensions.update.enabled", false);
-user_pref("extensions.getAddons.cache.enabled", false);
-user_pref("network.captive-portal-service.enabled", false);
-user_pref("network.connectivity-service.enabled", false);
-user_pref("network.dns.disablePrefetch", true);
-user_pref("network.prefetch-next", false);
-user_pref("network.http.speculative-parallel-limit", 0);
-user_pref("network.trr.mode", 5);
-user_pref("services.settings.server", "http://127.0.0.1:9/");
-user_pref("browser.region.network.url", "");
-user_pref("geo.provider.network.url", "");
-user_pref("network.proxy.type", 1);
-user_pref("network.proxy.http", "127.0.0.1");
-user_pref("network.proxy.http_port", 9);
-user_pref("network.proxy.ssl", "127.0.0.1");
-user_pref("network.proxy.ssl_port", 9);
-user_pref("network.proxy.socks", "127.0.0.1");
-user_pref("network.proxy.socks_port", 9);
-user_pref("network.proxy.allow_hijacking_localhost", false);
-user_pref("remote.prefs.recommended", true);
-"#;
 
 /// Debian's Firefox, or why not: a failure under `CI`, a skip otherwise.
 fn firefox(test: &str) -> Option<PathBuf> {
@@ -106,52 +66,16 @@ impl Firefox {
     fn open(test: &str) -> Option<Firefox> {
         let program = firefox(test)?;
         let profile = wheelhouse_tests::scratch_dir("firefox", test);
-        std::fs::write(profile.join("user.js"), PREFS).unwrap();
-        let port = wheelhouse_tests::free_port();
-        let log = std::fs::File::create(profile.join("firefox.log")).unwrap();
-        let child = Command::new(&program)
-            .args(["--headless", "--no-remote", "--profile"])
-            .arg(&profile)
-            .args(["--remote-debugging-port", &port.to_string()])
-            .args(["--width", "1280", "--height", "800", "about:blank"])
-            // Its home is the scratch directory too: nothing is written to the user's.
-            .env("HOME", &profile)
-            .env("MOZ_HEADLESS", "1")
-            .stdin(Stdio::null())
-            .stdout(Stdio::null())
-            .stderr(log)
-            .spawn()
-            .expect("firefox starts");
+        let (child, bidi) =
+            bidi::launch(&program, &profile).unwrap_or_else(|e| panic!("{test}: {e}"));
         let shots = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target/screenshots");
         std::fs::create_dir_all(&shots).unwrap();
         let mut ff = Firefox {
             child,
-            bidi: None,
+            bidi: Some(bidi),
             profile,
             shots,
         };
-        // The port opens before the BiDi endpoint answers: retry the session until then.
-        let deadline = Instant::now() + START_PATIENCE;
-        let mut last = String::new();
-        while ff.bidi.is_none() {
-            if Instant::now() > deadline {
-                let log =
-                    std::fs::read_to_string(ff.profile.join("firefox.log")).unwrap_or_default();
-                panic!("{test}: no BiDi session with Firefox on port {port}: {last}\n{log}");
-            }
-            if let Some(status) = ff.child.try_wait().unwrap() {
-                let log =
-                    std::fs::read_to_string(ff.profile.join("firefox.log")).unwrap_or_default();
-                panic!("{test}: Firefox exited ({status}) before listening:\n{log}");
-            }
-            match Bidi::connect(port) {
-                Ok(b) => ff.bidi = Some(b),
-                Err(e) => {
-                    last = e;
-                    std::thread::sleep(Duration::from_millis(250));
-                }
-            }
-        }
         ff.b().set_viewport(1280, 800).unwrap();
         Some(ff)
     }

@@ -9,7 +9,9 @@
 //! already has), with a read timeout so that a silent browser fails the test.
 
 use std::net::TcpStream;
-use std::time::Duration;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
 
 use serde_json::{json, Value};
 use tungstenite::{Message, WebSocket};
@@ -18,6 +20,97 @@ use tungstenite::{Message, WebSocket};
 const PATIENCE: Duration = Duration::from_secs(60);
 
 pub type BidiResult<T> = Result<T, String>;
+
+/// How long Firefox may take to start and listen (its first start fills the profile).
+const START_PATIENCE: Duration = Duration::from_secs(90);
+
+/// The profile's preferences: no update, telemetry, safe-browsing, captive-portal,
+/// prefetch or remote-settings traffic, DNS over HTTPS off, and every non-loopback
+/// request sent to a closed loopback port (Firefox never proxies loopback itself).
+const PREFS: &str = r#"
+user_pref("browser.shell.checkDefaultBrowser", false);
+user_pref("browser.startup.homepage_override.mstone", "ignore");
+user_pref("browser.aboutwelcome.enabled", false);
+user_pref("app.update.disabledForTesting", true);
+user_pref("app.normandy.enabled", false);
+user_pref("datareporting.policy.dataSubmissionEnabled", false);
+user_pref("datareporting.healthreport.uploadEnabled", false);
+user_pref("toolkit.telemetry.enabled", false);
+user_pref("browser.safebrowsing.malware.enabled", false);
+user_pref("browser.safebrowsing.phishing.enabled", false);
+user_pref("browser.safebrowsing.downloads.enabled", false);
+user_pref("extensions.update.enabled", false);
+user_pref("extensions.getAddons.cache.enabled", false);
+user_pref("network.captive-portal-service.enabled", false);
+user_pref("network.connectivity-service.enabled", false);
+user_pref("network.dns.disablePrefetch", true);
+user_pref("network.prefetch-next", false);
+user_pref("network.http.speculative-parallel-limit", 0);
+user_pref("network.trr.mode", 5);
+user_pref("services.settings.server", "http://127.0.0.1:9/");
+user_pref("browser.region.network.url", "");
+user_pref("geo.provider.network.url", "");
+user_pref("network.proxy.type", 1);
+user_pref("network.proxy.http", "127.0.0.1");
+user_pref("network.proxy.http_port", 9);
+user_pref("network.proxy.ssl", "127.0.0.1");
+user_pref("network.proxy.ssl_port", 9);
+user_pref("network.proxy.socks", "127.0.0.1");
+user_pref("network.proxy.socks_port", 9);
+user_pref("network.proxy.allow_hijacking_localhost", false);
+user_pref("remote.prefs.recommended", true);
+"#;
+
+/// Starts `program` (Firefox) headless on the profile directory `profile` (its
+/// preferences written there first, its home there too, its log in `firefox.log`) with
+/// BiDi on a free loopback port, and opens a session with it. The process is returned so
+/// that the caller ends it.
+pub fn launch(program: &Path, profile: &Path) -> BidiResult<(Child, Bidi)> {
+    std::fs::write(profile.join("user.js"), PREFS).map_err(|e| e.to_string())?;
+    let port = wheelhouse_tests::free_port();
+    let log_path = profile.join("firefox.log");
+    let log = std::fs::File::create(&log_path).map_err(|e| e.to_string())?;
+    let mut child = Command::new(program)
+        .args(["--headless", "--no-remote", "--profile"])
+        .arg(profile)
+        .args(["--remote-debugging-port", &port.to_string()])
+        .args(["--width", "1280", "--height", "800", "about:blank"])
+        // Its home is the profile directory too: nothing is written to the user's.
+        .env("HOME", profile)
+        .env("MOZ_HEADLESS", "1")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(log)
+        .spawn()
+        .map_err(|e| format!("firefox does not start: {e}"))?;
+    // The port opens before the BiDi endpoint answers: retry the session until then.
+    let deadline = Instant::now() + START_PATIENCE;
+    let mut last = String::new();
+    loop {
+        let log = || std::fs::read_to_string(&log_path).unwrap_or_default();
+        if let Some(status) = child.try_wait().map_err(|e| e.to_string())? {
+            return Err(format!(
+                "Firefox exited ({status}) before listening:\n{}",
+                log()
+            ));
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(format!(
+                "no BiDi session with Firefox on port {port}: {last}\n{}",
+                log()
+            ));
+        }
+        match Bidi::connect(port) {
+            Ok(b) => return Ok((child, b)),
+            Err(e) => {
+                last = e;
+                std::thread::sleep(Duration::from_millis(250));
+            }
+        }
+    }
+}
 
 pub struct Bidi {
     ws: WebSocket<TcpStream>,

@@ -5,6 +5,10 @@
 //! Written on the `reqwest` client the suite already has, rather than a WebDriver crate
 //! whose dependencies (cookie, time features, ICU) would rebuild much of the workspace.
 
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
 use serde_json::{json, Value};
 
 /// The key of an element reference in WebDriver replies.
@@ -21,6 +25,57 @@ impl std::fmt::Display for WdError {
 }
 
 pub type WdResult<T> = Result<T, WdError>;
+
+/// Starts `driver_bin` (chromedriver) on a free loopback port and a headless `chromium`
+/// session through it, with the suite's flags, a `window` size and the profile `profile`.
+/// The driver process is returned so that the caller ends it.
+pub async fn chromium(
+    chromium: &Path,
+    driver_bin: &Path,
+    profile: &Path,
+    window: (u32, u32),
+) -> WdResult<(Child, Session)> {
+    let port = wheelhouse_tests::free_port();
+    let mut driver = Command::new(driver_bin)
+        .arg(format!("--port={port}"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .map_err(|e| WdError(format!("chromedriver does not start: {e}")))?;
+    let url = format!("http://127.0.0.1:{port}");
+    let deadline = Instant::now() + Duration::from_secs(20);
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        if Instant::now() > deadline {
+            let _ = driver.kill();
+            return Err(WdError(format!("chromedriver did not listen on {port}")));
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    let args = wheelhouse_tests::chromium::FLAGS
+        .iter()
+        .map(|s| s.to_string())
+        .chain([
+            "--disable-dev-shm-usage".to_owned(),
+            format!("--window-size={},{}", window.0, window.1),
+            "--hide-scrollbars".to_owned(),
+            format!("--user-data-dir={}", profile.display()),
+        ])
+        .collect::<Vec<_>>();
+    let caps = json!({
+        "browserName": "chrome",
+        "goog:chromeOptions": { "binary": chromium, "args": args },
+        "goog:loggingPrefs": { "browser": "ALL" },
+    });
+    match Session::new(&url, caps).await {
+        Ok(c) => Ok((driver, c)),
+        Err(e) => {
+            let _ = driver.kill();
+            Err(WdError(format!(
+                "no browser session through chromedriver: {e}"
+            )))
+        }
+    }
+}
 
 pub struct Session {
     http: reqwest::Client,
@@ -64,6 +119,14 @@ impl Session {
         self.cmd(reqwest::Method::POST, "/url", Some(json!({ "url": url })))
             .await?;
         Ok(())
+    }
+
+    /// The value of the function body `script` run in the page (`return ...;`).
+    #[allow(dead_code)] // the stations bench's; the tests read the page through elements
+    pub async fn execute(&self, script: &str) -> WdResult<Value> {
+        let body = json!({ "script": script, "args": [] });
+        self.cmd(reqwest::Method::POST, "/execute/sync", Some(body))
+            .await
     }
 
     pub async fn current_url(&self) -> WdResult<String> {
