@@ -108,6 +108,16 @@ fn config(n: usize) -> ServerConfig {
     c
 }
 
+/// A browser or driver process, ended when dropped (a failed step panics; no browser is
+/// left behind).
+struct Kill(std::process::Child);
+
+impl Drop for Kill {
+    fn drop(&mut self) {
+        wheelhouse_tests::kill_group(&mut self.0);
+    }
+}
+
 /// What one browser saw on one fleet.
 #[derive(Debug)]
 struct Seen {
@@ -158,7 +168,7 @@ fn chromium(rt: &tokio::runtime::Runtime, base: &str, n: usize, seconds: u64) ->
     ])?;
     let driver = wheelhouse_tests::chromium::find_program(&["chromedriver"])?;
     let profile = wheelhouse_tests::scratch_dir("bench-stations", "chromium");
-    let (mut child, s) = rt
+    let (child, s) = rt
         .block_on(webdriver::chromium(
             &program,
             &driver,
@@ -166,13 +176,20 @@ fn chromium(rt: &tokio::runtime::Runtime, base: &str, n: usize, seconds: u64) ->
             (1280, 800),
         ))
         .expect("a chromium session");
+    let _driver = Kill(child);
     let run = |script: &str| rt.block_on(s.execute(script)).expect("a script");
     rt.block_on(s.goto(&format!("{base}/instructor"))).unwrap();
     let count = n.to_string();
-    until(Duration::from_secs(120), || {
+    let counted = until(Duration::from_secs(120), || {
         run("return document.getElementById('ship-count').textContent") == *count
-    })
-    .expect("the page counts every ship");
+    });
+    if counted.is_none() {
+        shot(rt.block_on(s.screenshot()).ok(), "chromium-failed", n);
+        panic!(
+            "the page counts {} of {n} ships",
+            run("return document.getElementById('ship-count').textContent")
+        );
+    }
     std::thread::sleep(Duration::from_secs(3));
     run(&format!("{RECORD_FRAMES} return 0;"));
     std::thread::sleep(Duration::from_secs(seconds));
@@ -187,8 +204,6 @@ fn chromium(rt: &tokio::runtime::Runtime, base: &str, n: usize, seconds: u64) ->
     let click_ms = clicked.elapsed().as_secs_f64() * 1e3;
     shot(rt.block_on(s.screenshot()).ok(), "chromium", n);
     rt.block_on(s.quit());
-    let _ = child.kill();
-    let _ = child.wait();
     let _ = std::fs::remove_dir_all(&profile);
     Some(summarise(&times, click_ms))
 }
@@ -196,7 +211,8 @@ fn chromium(rt: &tokio::runtime::Runtime, base: &str, n: usize, seconds: u64) ->
 fn firefox(base: &str, n: usize, seconds: u64) -> Option<Seen> {
     let program = wheelhouse_tests::chromium::find_program(&["firefox-esr", "firefox"])?;
     let profile = wheelhouse_tests::scratch_dir("bench-stations", "firefox");
-    let (mut child, mut b) = bidi::launch(&program, &profile).expect("a Firefox session");
+    let (child, mut b) = bidi::launch(&program, &profile).expect("a Firefox session");
+    let _browser = Kill(child);
     b.set_viewport(1280, 800).unwrap();
     b.goto(&format!("{base}/instructor")).unwrap();
     let count = n.to_string();
@@ -213,8 +229,6 @@ fn firefox(base: &str, n: usize, seconds: u64) -> Option<Seen> {
     let click_ms = clicked.elapsed().as_secs_f64() * 1e3;
     shot(b.screenshot().ok(), "firefox", n);
     b.close();
-    let _ = child.kill();
-    let _ = child.wait();
     let _ = std::fs::remove_dir_all(&profile);
     Some(summarise(&times, click_ms))
 }
@@ -243,6 +257,16 @@ fn main() {
         let server = rt.block_on(server::start(config(n))).expect("the server");
         let base = format!("http://{}", server.http_addr);
         for browser in &a.browsers {
+            // The previous browser's click paused the session.
+            rt.block_on(async {
+                reqwest::Client::new()
+                    .put(format!("{base}/api/v1/sim"))
+                    .json(&serde_json::json!({ "paused": false }))
+                    .send()
+                    .await
+                    .and_then(|r| r.error_for_status())
+                    .expect("the session resumes")
+            });
             let seen = match browser.as_str() {
                 "chromium" => chromium(&rt, &base, n, a.seconds),
                 "firefox" => firefox(&base, n, a.seconds),

@@ -206,6 +206,18 @@ pub fn rewrite_recording(
     writer.finish().unwrap();
 }
 
+/// Ends `child` and every process of its process group (a browser driver started as the
+/// leader of a group of its own: the browser it started goes with it, even when a test
+/// panics before its session is closed).
+pub fn kill_group(child: &mut std::process::Child) {
+    let _ = std::process::Command::new("kill")
+        .args(["-KILL", "--", &format!("-{}", child.id())])
+        .stderr(std::process::Stdio::null())
+        .status();
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
 /// Standard base64 (with padding), as both WebDriver protocols send screenshots.
 pub fn base64_decode(text: &str) -> Option<Vec<u8>> {
     let value = |c: u8| match c {

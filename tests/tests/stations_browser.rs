@@ -80,8 +80,7 @@ struct Browser {
 
 impl Drop for Browser {
     fn drop(&mut self) {
-        let _ = self.driver.kill();
-        let _ = self.driver.wait();
+        wheelhouse_tests::kill_group(&mut self.driver);
     }
 }
 

@@ -56,8 +56,7 @@ impl Drop for Firefox {
         if let Some(b) = self.bidi.take() {
             b.close();
         }
-        let _ = self.child.kill();
-        let _ = self.child.wait();
+        wheelhouse_tests::kill_group(&mut self.child);
         let _ = std::fs::remove_dir_all(&self.profile);
     }
 }
@@ -137,7 +136,9 @@ impl Firefox {
 }
 
 /// A server on a free loopback port (no Zenoh, recording or Foxglove), in a runtime of its
-/// own beside the blocking browser client.
+/// own beside the blocking browser client. It ticks at 2 Hz, slower than the stream's
+/// default 5 Hz: a page that asked the stream for more than the tick rate would get a 422
+/// and no data (the consoles once did).
 fn serve() -> (tokio::runtime::Runtime, server::RunningServer, String) {
     let rt = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
@@ -149,6 +150,7 @@ fn serve() -> (tokio::runtime::Runtime, server::RunningServer, String) {
     c.zenoh.enabled = false;
     c.recording.enabled = false;
     c.foxglove.enabled = false;
+    c.session.tick_hz = 2.0;
     let server = rt.block_on(server::start(c)).unwrap();
     let base = format!("http://{}", server.http_addr);
     (rt, server, base)

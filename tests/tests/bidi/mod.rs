@@ -9,6 +9,7 @@
 //! already has), with a read timeout so that a silent browser fails the test.
 
 use std::net::TcpStream;
+use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -64,7 +65,8 @@ user_pref("remote.prefs.recommended", true);
 /// Starts `program` (Firefox) headless on the profile directory `profile` (its
 /// preferences written there first, its home there too, its log in `firefox.log`) with
 /// BiDi on a free loopback port, and opens a session with it. The process is returned so
-/// that the caller ends it.
+/// that the caller ends it; it leads a process group of its own, so that
+/// [`wheelhouse_tests::kill_group`] ends its content processes with it.
 pub fn launch(program: &Path, profile: &Path) -> BidiResult<(Child, Bidi)> {
     std::fs::write(profile.join("user.js"), PREFS).map_err(|e| e.to_string())?;
     let port = wheelhouse_tests::free_port();
@@ -81,6 +83,7 @@ pub fn launch(program: &Path, profile: &Path) -> BidiResult<(Child, Bidi)> {
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(log)
+        .process_group(0)
         .spawn()
         .map_err(|e| format!("firefox does not start: {e}"))?;
     // The port opens before the BiDi endpoint answers: retry the session until then.
@@ -95,8 +98,7 @@ pub fn launch(program: &Path, profile: &Path) -> BidiResult<(Child, Bidi)> {
             ));
         }
         if Instant::now() > deadline {
-            let _ = child.kill();
-            let _ = child.wait();
+            wheelhouse_tests::kill_group(&mut child);
             return Err(format!(
                 "no BiDi session with Firefox on port {port}: {last}\n{}",
                 log()

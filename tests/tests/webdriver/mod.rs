@@ -5,6 +5,7 @@
 //! Written on the `reqwest` client the suite already has, rather than a WebDriver crate
 //! whose dependencies (cookie, time features, ICU) would rebuild much of the workspace.
 
+use std::os::unix::process::CommandExt;
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -28,7 +29,8 @@ pub type WdResult<T> = Result<T, WdError>;
 
 /// Starts `driver_bin` (chromedriver) on a free loopback port and a headless `chromium`
 /// session through it, with the suite's flags, a `window` size and the profile `profile`.
-/// The driver process is returned so that the caller ends it.
+/// The driver process is returned so that the caller ends it: it leads a process group of
+/// its own, so that [`wheelhouse_tests::kill_group`] ends the browser with it.
 pub async fn chromium(
     chromium: &Path,
     driver_bin: &Path,
@@ -40,13 +42,14 @@ pub async fn chromium(
         .arg(format!("--port={port}"))
         .stdout(Stdio::null())
         .stderr(Stdio::null())
+        .process_group(0)
         .spawn()
         .map_err(|e| WdError(format!("chromedriver does not start: {e}")))?;
     let url = format!("http://127.0.0.1:{port}");
     let deadline = Instant::now() + Duration::from_secs(20);
     while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
         if Instant::now() > deadline {
-            let _ = driver.kill();
+            wheelhouse_tests::kill_group(&mut driver);
             return Err(WdError(format!("chromedriver did not listen on {port}")));
         }
         tokio::time::sleep(Duration::from_millis(100)).await;
@@ -69,7 +72,7 @@ pub async fn chromium(
     match Session::new(&url, caps).await {
         Ok(c) => Ok((driver, c)),
         Err(e) => {
-            let _ = driver.kill();
+            wheelhouse_tests::kill_group(&mut driver);
             Err(WdError(format!(
                 "no browser session through chromedriver: {e}"
             )))

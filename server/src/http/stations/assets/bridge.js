@@ -460,7 +460,7 @@ async function main() {
   slider.min = String(-model.max_rudder_deg);
   slider.max = String(model.max_rudder_deg);
   let builtFor = null;
-  openStream(`ships=${encodeURIComponent(shipId)}&summary=1&hz=5`, {
+  openStream(`ships=${encodeURIComponent(shipId)}&summary=1`, {
     state: (states) => {
       onStates(states);
       if (own && builtFor !== own.model && modelInfo.get(own.model)) {

@@ -538,7 +538,7 @@ function link(state) {
 
 function connect() {
   if (stream) stream.close();
-  const q = `summary=1&hz=5${selected ? `&ships=${encodeURIComponent(selected)}` : ""}`;
+  const q = `summary=1${selected ? `&ships=${encodeURIComponent(selected)}` : ""}`;
   stream = openStream(q, {
     fleet: onFleet,
     state: showSelected,

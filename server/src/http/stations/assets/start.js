@@ -48,7 +48,7 @@ async function main() {
   const states = await api("GET", "/api/v1/ships").catch(() => []);
   for (const s of states) modelOf.set(s.id, s.model);
   render(states.map((s) => [s.id, s.lat_deg, s.lon_deg, s.heading_deg, s.sog_kn]));
-  openStream("summary=1&hz=1", {
+  openStream("summary=1", {
     fleet: (f) => { render(f.ships); fmt.setText("sim-time", fmt.simTime(f.sim_time_s)); },
     sim: showSim,
     link: (s) => { if (s === "unauthorized") location.reload(); },
