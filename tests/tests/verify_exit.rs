@@ -364,3 +364,152 @@ fn every_command_documents_its_exit_statuses() {
         );
     }
 }
+
+/// The recording's files in `dir`, sorted (the first, then its parts in order).
+fn mcap_files(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "mcap"))
+        .collect();
+    files.sort();
+    files
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_rolled_session_verifies_through_every_part_in_order() {
+    let dir = scratch_dir("verify-exit", "rolled");
+    let mut config = ServerConfig::default();
+    config.http.listen = "127.0.0.1:0".parse().unwrap();
+    config.zenoh.enabled = false;
+    config.recording.dir = dir.clone();
+    config.session.tick_hz = 20.0;
+    // A few chunks' worth of index per file, so that a short session rolls many times.
+    config.recording.chunk_size_bytes = 4096;
+    config.recording.roll_index_bytes = 4 * 1024;
+    let running = server::start(config).await.expect("the server starts");
+    let base = format!("http://{}/api/v1", running.http_addr);
+    let http = reqwest::Client::new();
+    // Orders, an environment change and the autopilot spread over the session, so that
+    // later parts hold inputs of their own.
+    for (i, step) in [
+        ("helm", json!({"rudder_deg": 20, "rps": 2.5})),
+        (
+            "environment",
+            json!({"wind_speed_mps": 12.0, "wind_from_deg": 250.0}),
+        ),
+        ("helm", json!({"rudder_deg": -10})),
+        ("helm", json!({"heading_deg": 45})),
+        (
+            "environment",
+            json!({"current_speed_mps": 0.8, "current_toward_deg": 90.0}),
+        ),
+        ("helm", json!({"rudder_deg": 5, "rps": 1.5})),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let r = match step.0 {
+            "helm" => http.post(format!("{base}/ships/kvlcc2/helm")),
+            _ => http.put(format!("{base}/environment")),
+        }
+        .json(&step.1)
+        .send()
+        .await
+        .unwrap();
+        assert!(
+            r.status().is_success(),
+            "step {i}: {}",
+            r.text().await.unwrap()
+        );
+        tokio::time::sleep(Duration::from_millis(600)).await;
+    }
+    let first = running.recording_path().unwrap().to_owned();
+    running.shutdown().await.unwrap();
+    let files = mcap_files(&dir);
+    assert!(files.len() >= 3, "the session rolled: {files:?}");
+    assert_eq!(files[0].file_name(), first.file_name());
+
+    // 0: the first file verifies the whole session, every part in order.
+    let (code, stdout, stderr) = run(&["replay", first.to_str().unwrap(), "--verify", "--json"]);
+    assert_eq!(code, 0, "{stdout}{stderr}");
+    let report: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let verified: Vec<&str> = report["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap())
+        .collect();
+    let expected: Vec<&str> = files.iter().map(|f| f.to_str().unwrap()).collect();
+    assert_eq!(verified, expected);
+    assert_eq!(report["environment_changes"], 2, "{report}");
+    assert_eq!(report["autopilot_engagements"], 1, "{report}");
+    let ticks = report["ticks"].as_u64().unwrap();
+    let last_part = Recorded::open(files.last().unwrap()).unwrap();
+    let last_tick = last_part.states.iter().map(|s| s.tick).max().unwrap();
+    assert_eq!(
+        ticks,
+        last_tick + 1,
+        "every tick to the last part's end: {report}"
+    );
+
+    // 2: a later part alone cannot be verified, and says where to start.
+    let (code, _, stderr) = run(&["replay", files[1].to_str().unwrap(), "--verify"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("verify the session's first file"),
+        "{stderr}"
+    );
+
+    // 1: one bit of one state in the second part, named by its tick.
+    let copy = dir.join("copy");
+    std::fs::create_dir_all(&copy).unwrap();
+    for f in &files {
+        std::fs::copy(f, copy.join(f.file_name().unwrap())).unwrap();
+    }
+    let part2 = Recorded::open(&files[1]).unwrap();
+    let target = part2
+        .states
+        .iter()
+        .filter(|s| s.id == "kvlcc2")
+        .nth(3)
+        .unwrap()
+        .clone();
+    let tampered = copy.join(files[1].file_name().unwrap());
+    rewrite(
+        &files[1],
+        &tampered,
+        |_| {},
+        |topic, data| {
+            if topic != "/ships/kvlcc2/state" {
+                return data.to_vec();
+            }
+            let mut s: ShipState = serde_json::from_slice(data).unwrap();
+            if s.tick == target.tick {
+                s.sog_kn = f64::from_bits(s.sog_kn.to_bits() ^ 1);
+            }
+            serde_json::to_vec(&s).unwrap()
+        },
+    );
+    let copied_first = copy.join(first.file_name().unwrap());
+    let (code, _, stderr) = run(&["replay", copied_first.to_str().unwrap(), "--verify"]);
+    assert_eq!(code, 1, "{stderr}");
+    assert!(
+        stderr.contains(&format!(
+            "first difference at tick {}, ship kvlcc2, sog_kn",
+            target.tick
+        )),
+        "{stderr}"
+    );
+
+    // 2: a part missing from the middle is a hole, not a shorter session.
+    std::fs::remove_file(&tampered).unwrap();
+    let (code, _, stderr) = run(&["replay", copied_first.to_str().unwrap(), "--verify"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(
+        stderr.contains("part 2 of the session's recording"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("is missing"), "{stderr}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

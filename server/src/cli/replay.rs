@@ -28,7 +28,8 @@ pub struct ReplayArgs {
     #[arg(long, value_name = "T", allow_negative_numbers = true)]
     pub to: Option<f64>,
     /// Re-simulate from the recorded first states, orders and actions and compare every
-    /// state bit for bit instead of republishing.
+    /// state bit for bit instead of republishing. Given a session's first file, the parts
+    /// it rolled to (FILE's stem + .part0002.mcap, ...) are verified after it, in order.
     #[arg(long)]
     pub verify: bool,
     /// With --verify: print the report as JSON.
@@ -145,6 +146,14 @@ fn verify(file: &std::path::Path, json: bool) -> anyhow::Result<()> {
             report.states_compared,
             report.lane_code
         );
+        if report.files.len() > 1 {
+            println!(
+                "the session's recording rolled: verified {} files in order, {} to {}",
+                report.files.len(),
+                file.display(),
+                report.files.last().map_or(file, |f| f.as_path()).display()
+            );
+        }
         if let Some(tick) = report.resumed_at_tick {
             println!("the file starts at tick {tick} (a resumed session): verified from there");
         }

@@ -15,13 +15,17 @@
 //!
 //! The session keeps the recorded `[session.contacts]` (a collision that stopped two
 //! ships stops them again), and a `serve --resume` continuation starts at its first
-//! tick. Split in three so no part is long: `inputs` gathers what went in by tick,
+//! tick. A session whose recorder rolled to new files (`{first}.part0002.mcap`, ...) is
+//! verified from its first file through every part in order, as one recording: the parts
+//! repeat the session's metadata and the environment in force at their start, which are
+//! read once. Split in three so no part is long: `inputs` gathers what went in by tick,
 //! `compare` says what counts as the same state, this file runs the session between.
 
 mod compare;
 mod inputs;
 
 use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use anyhow::{anyhow, bail, Context as _};
@@ -74,6 +78,8 @@ pub struct VerifyReport {
     pub damage: Option<(u64, String)>,
     /// `None`: every recorded state was reproduced bit for bit.
     pub first_difference: Option<Difference>,
+    /// The files verified: the one given and the parts the recorder rolled to after it.
+    pub files: Vec<std::path::PathBuf>,
 }
 
 impl VerifyReport {
@@ -96,25 +102,127 @@ struct Inputs {
 }
 
 impl Inputs {
-    fn read(path: &std::path::Path) -> anyhow::Result<Self> {
-        let mut scan = stream::open(path, "verify: reading the actions")?;
+    /// The metadata of the first file, and the inputs of every file in turn. A later
+    /// part's metadata repeats the first's and is checked, not kept: it must continue the
+    /// file before it. Its first environment record is the environment in force at the
+    /// roll, kept only if it is a change.
+    fn read(files: &[PathBuf]) -> anyhow::Result<Self> {
         let mut rec = Recorded::default();
-        while let Some(decoded) =
-            scan.next_decoded_but_states(|m| rec.metadata.push(m.clone()), true)
-        {
-            match decoded {
-                // The second pass streams them.
-                Decoded::States(_) => {}
-                Decoded::Helm(h) => rec.helm.push(h),
-                Decoded::ShipEvent(e) => rec.ship_events.push(e),
-                Decoded::SessionEvent(e) => rec.session_events.push(e),
-                Decoded::Environment(e) => rec.environments.push(e),
+        for (k, path) in files.iter().enumerate() {
+            let mut scan = stream::open(path, "verify: reading the actions")?;
+            let mut continues = None;
+            let mut carried = k > 0;
+            while let Some(decoded) = scan.next_decoded_but_states(
+                |m| {
+                    if k == 0 {
+                        rec.metadata.push(m.clone());
+                    } else if m.name == crate::recorder::CONTINUES_METADATA {
+                        continues = Some(m.metadata.clone());
+                    }
+                },
+                true,
+            ) {
+                match decoded {
+                    // The second pass streams them.
+                    Decoded::States(_) => {}
+                    Decoded::Helm(h) => rec.helm.push(h),
+                    Decoded::ShipEvent(e) => rec.ship_events.push(e),
+                    Decoded::SessionEvent(e) => rec.session_events.push(e),
+                    Decoded::Environment(e) => {
+                        let in_force = rec.environments.last().map(|l| &l.environment);
+                        let repeat = carried && in_force == Some(&e.environment);
+                        carried = false;
+                        if !repeat {
+                            rec.environments.push(e);
+                        }
+                    }
+                }
             }
+            if k > 0 {
+                check_continues(path, &files[k - 1], k, continues.as_ref())?;
+            }
+            if let (Some((offset, why)), true) = (scan.damage(), k + 1 < files.len()) {
+                bail!(
+                    "{} is damaged at byte {offset} ({why}) but later parts follow it",
+                    path.display()
+                );
+            }
+            // The charts, recorded as attachments at the tick they came into force.
+            rec.attachments.append(&mut scan.attachments);
         }
-        // The charts, recorded as attachments at the tick they came into force.
-        rec.attachments = std::mem::take(&mut scan.attachments);
         Ok(Inputs { rec })
     }
+}
+
+/// `part` must say that it continues `previous` as the session's part `k + 1`.
+fn check_continues(
+    part: &Path,
+    previous: &Path,
+    k: usize,
+    continues: Option<&BTreeMap<String, String>>,
+) -> anyhow::Result<()> {
+    let name = previous.file_name().map(|n| n.to_string_lossy());
+    let says = continues.map(|c| (c.get("previous").cloned(), c.get("part").cloned()));
+    match says {
+        Some((Some(p), Some(n)))
+            if Some(p.as_str()) == name.as_deref() && n == (k + 1).to_string() =>
+        {
+            Ok(())
+        }
+        _ => bail!(
+            "{} does not say that it continues {} as part {} (its wheelhouse.continues: {:?})",
+            part.display(),
+            previous.display(),
+            k + 1,
+            continues
+        ),
+    }
+}
+
+/// `path` and the files the recorder rolled to after it (`{stem}.part0002.mcap`, ...), in
+/// order. A missing part with later ones beside it is an error: a session verified with a
+/// hole in it would not be the session.
+pub fn session_files(path: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let mut files = vec![path.to_owned()];
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let Some(stem) = name.strip_suffix(".mcap") else {
+        return Ok(files);
+    };
+    let part_of = |file: &str| -> Option<u32> {
+        let digits = file
+            .strip_prefix(stem)?
+            .strip_prefix(".part")?
+            .strip_suffix(".mcap")?;
+        (digits.len() == 4 && digits.bytes().all(|b| b.is_ascii_digit()))
+            .then(|| digits.parse().ok())
+            .flatten()
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
+        _ => PathBuf::from("."),
+    };
+    let mut parts: Vec<u32> = std::fs::read_dir(&dir)
+        .map(|entries| {
+            entries
+                .filter_map(|e| part_of(&e.ok()?.file_name().to_string_lossy()))
+                .collect()
+        })
+        .unwrap_or_default();
+    parts.sort_unstable();
+    for (k, part) in parts.into_iter().enumerate() {
+        let expected = k as u32 + 2;
+        if part != expected {
+            bail!(
+                "part {expected} of the session's recording ({stem}.part{expected:04}.mcap) is \
+                 missing, and part {part} is there: the recording has a hole"
+            );
+        }
+        files.push(path.with_file_name(format!("{stem}.part{part:04}.mcap")));
+    }
+    Ok(files)
 }
 
 /// The session the recording was made in, as far as re-simulation needs it.
@@ -126,7 +234,8 @@ fn settings(rec: &Recorded) -> anyhow::Result<SessionSettings> {
         let get = |k: &str| continues.get(k).map_or("?", String::as_str);
         bail!(
             "the file is part {} of a session's recording, continuing {}: it does not start \
-             from the ships' exact states, so only the session's first file verifies",
+             from the ships' exact states; verify the session's first file, which verifies \
+             every part after it in order",
             get("part"),
             get("previous")
         );
@@ -179,9 +288,11 @@ fn contact_settings(rec: &Recorded) -> anyhow::Result<crate::sim::contacts::Cont
     }
 }
 
-/// Re-simulates the recording at `path` and compares every state.
-pub fn verify(path: &std::path::Path) -> anyhow::Result<VerifyReport> {
-    let Inputs { rec } = Inputs::read(path)?;
+/// Re-simulates the recording at `path` (and the parts it rolled to) and compares every
+/// state.
+pub fn verify(path: &Path) -> anyhow::Result<VerifyReport> {
+    let files = session_files(path)?;
+    let Inputs { rec } = Inputs::read(&files)?;
     let settings = settings(&rec)?;
     let models: HashMap<String, Arc<ShipModel>> = rec
         .model_specs()
@@ -221,58 +332,63 @@ pub fn verify(path: &std::path::Path) -> anyhow::Result<VerifyReport> {
             resumed_at_tick: None,
             damage: None,
             first_difference: None,
+            files: files.clone(),
         },
     };
     // The recorded states not yet compared, by tick.
     let mut pending: BTreeMap<u64, BTreeMap<String, ShipState>> = BTreeMap::new();
     let mut next_tick = 0u64;
     let mut any = false;
-    let mut scan = stream::open(path, "verify: re-simulating")?;
-    while let Some(decoded) = scan.next_decoded(|_| {}) {
-        let Decoded::States(states) = decoded else {
-            continue;
-        };
-        for state in states {
-            if !created.contains(&state.id) {
-                bail!(
-                    "ship {} (first state at tick {}) has no create_ship action: the \
-                     recording does not hold its exact starting state",
-                    state.id,
-                    state.tick
-                );
+    let mut damage = None;
+    for file in &files {
+        let mut scan = stream::open(file, "verify: re-simulating")?;
+        while let Some(decoded) = scan.next_decoded(|_| {}) {
+            let Decoded::States(states) = decoded else {
+                continue;
+            };
+            for state in states {
+                if !created.contains(&state.id) {
+                    bail!(
+                        "ship {} (first state at tick {}) has no create_ship action: the \
+                         recording does not hold its exact starting state",
+                        state.id,
+                        state.tick
+                    );
+                }
+                if state.tick < next_tick {
+                    bail!(
+                        "a state of ship {} at tick {} comes after the states of tick {}: the \
+                         file is not in tick order",
+                        state.id,
+                        state.tick,
+                        next_tick
+                    );
+                }
+                if !any {
+                    next_tick = run.start(&state, inputs.keys().next().copied());
+                }
+                any = true;
+                pending
+                    .entry(state.tick)
+                    .or_default()
+                    .insert(state.id.clone(), state);
             }
-            if state.tick < next_tick {
-                bail!(
-                    "a state of ship {} at tick {} comes after the states of tick {}: the \
-                     file is not in tick order",
-                    state.id,
-                    state.tick,
-                    next_tick
-                );
+            // Every tick before the newest but one is complete.
+            let newest = pending.keys().next_back().copied().unwrap_or(0);
+            while next_tick + 1 < newest {
+                let expected = pending.remove(&next_tick).unwrap_or_default();
+                if !run.tick(next_tick, inputs.remove(&next_tick), &expected)? {
+                    return Ok(run.report);
+                }
+                next_tick += 1;
             }
-            if !any {
-                next_tick = run.start(&state, inputs.keys().next().copied());
-            }
-            any = true;
-            pending
-                .entry(state.tick)
-                .or_default()
-                .insert(state.id.clone(), state);
         }
-        // Every tick before the newest but one is complete.
-        let newest = pending.keys().next_back().copied().unwrap_or(0);
-        while next_tick + 1 < newest {
-            let expected = pending.remove(&next_tick).unwrap_or_default();
-            if !run.tick(next_tick, inputs.remove(&next_tick), &expected)? {
-                return Ok(run.report);
-            }
-            next_tick += 1;
-        }
+        damage = scan.damage().cloned();
     }
     if !any {
         bail!("the recording holds no ship states");
     }
-    run.report.damage = scan.damage().cloned();
+    run.report.damage = damage;
     let last_tick = pending.keys().next_back().copied().unwrap_or(0);
     while next_tick <= last_tick {
         let expected = pending.remove(&next_tick).unwrap_or_default();
