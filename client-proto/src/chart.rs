@@ -126,3 +126,39 @@ impl CpaTable {
         }
     }
 }
+
+/// What the chart in force says at a ship's position.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[serde(rename_all = "snake_case")]
+pub enum Sounding {
+    /// Inside a depth area: `depth_m` is its depth.
+    Charted,
+    /// On land.
+    Land,
+    /// Water of unknown depth (outside the chart's depth areas).
+    Uncharted,
+    /// The session has no chart: open sea.
+    NoChart,
+}
+
+/// The reply to `GET /api/v1/ships/{id}/depth`: the water under a ship as the groundings
+/// and the NMEA echo sounder see it, from its last published state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+pub struct DepthReply {
+    pub id: String,
+    /// The tick of the state it was computed from.
+    pub tick: u64,
+    pub sounding: Sounding,
+    /// Charted depth at the ship's position, tide included (`charted` only).
+    pub depth_m: Option<f64>,
+    pub draught_m: f64,
+    /// Barrass's open-water squat at the ship's speed through the water.
+    pub squat_m: f64,
+    /// Under-keel clearance, depth − draught − squat (`charted` only); below zero the
+    /// ship grounds.
+    pub ukc_m: Option<f64>,
+    /// Depth over draught, h/T (`charted` only).
+    pub depth_to_draught: Option<f64>,
+}

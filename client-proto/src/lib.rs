@@ -14,7 +14,9 @@ mod events;
 mod service;
 mod stations;
 mod training;
-pub use chart::{ChartReply, ChartSummary, CpaEntry, CpaReply, CpaTable, CpaTarget};
+pub use chart::{
+    ChartReply, ChartSummary, CpaEntry, CpaReply, CpaTable, CpaTarget, DepthReply, Sounding,
+};
 pub use cluster::{GridAnchor, ProcessStatus, ScheduledClockChange};
 pub use environment::{CurrentGrid, Environment, EnvironmentRecord, EnvironmentReply, Gust};
 pub use events::{SessionEventKind, ShipEventKind};
@@ -293,6 +295,10 @@ pub struct ModelInfo {
     /// Length overall: the ship file's `length_overall_m`, else `length_m`.
     pub length_overall_m: f64,
     pub beam_m: f64,
+    /// Draught at the particulars' loading, metres.
+    pub draught_m: f64,
+    /// Block coefficient C_B = ∇ / (L B T), as the squat is computed with.
+    pub block_coefficient: f64,
     pub approach_speed_mps: f64,
     pub approach_rps: f64,
     pub max_rudder_deg: f64,

@@ -369,6 +369,43 @@ async fn the_chart_is_put_and_got_with_its_own_limit() {
     assert_eq!(r.status(), 404);
     let v: Value = r.json().await.unwrap();
     assert_eq!(v["error"]["code"], "no_chart");
+    // ...so a ship's sounder has no depth, and an unknown ship is a 404.
+    let r = http
+        .post(format!("{base}/ships"))
+        .json(&json!({"id": "probe", "model": "kvlcc2"}))
+        .send()
+        .await
+        .unwrap();
+    assert!(r.status().is_success(), "{}", r.text().await.unwrap());
+    let deadline = Instant::now() + PATIENCE;
+    let d: Value = loop {
+        let r = http
+            .get(format!("{base}/ships/probe/depth"))
+            .send()
+            .await
+            .unwrap();
+        if r.status() == 200 {
+            break r.json().await.unwrap();
+        }
+        assert!(
+            Instant::now() < deadline,
+            "no depth for probe: {}",
+            r.status()
+        );
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    };
+    assert_eq!(d["sounding"], "no_chart", "{d}");
+    assert_eq!(d["depth_m"], Value::Null, "{d}");
+    assert_eq!(d["ukc_m"], Value::Null, "{d}");
+    assert_eq!(d["draught_m"], 20.8, "{d}");
+    let r = http
+        .get(format!("{base}/ships/nope/depth"))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(r.status(), 404);
+    let v: Value = r.json().await.unwrap();
+    assert_eq!(v["error"]["code"], "unknown_ship");
 
     // Refusals name the feature and the field.
     let plane = SessionPlane::new(35.40, 139.80);
@@ -488,6 +525,15 @@ async fn the_shipped_harbour_approach_starts_afloat_and_straying_grounds() {
         }
     };
 
+    let sounder = |id: &'static str| {
+        let (http, url) = (http.clone(), format!("{base}/ships/{id}/depth"));
+        async move {
+            let r = http.get(url).bearer_auth(boss).send().await.unwrap();
+            assert_eq!(r.status(), 200);
+            r.json::<Value>().await.unwrap()
+        }
+    };
+
     // A few seconds as the exercise starts: both afloat, in the channel, water under the
     // keel at every look.
     let mut first: BTreeMap<&str, (Depth, f64)> = BTreeMap::new();
@@ -503,6 +549,16 @@ async fn the_shipped_harbour_approach_starts_afloat_and_straying_grounds() {
             assert!(ukc > 0.0, "{id}: UKC {ukc} m at {depth:?}: {s}");
             first.entry(id).or_insert((depth, ukc));
             ticks.push(s["sim_time_s"].as_f64().unwrap());
+            // The bridge console's sounder says the same, from a state a tick or so
+            // later (the ship moves 1 m a tick, the speed hardly changes).
+            let d = sounder(id).await;
+            assert_eq!(d["sounding"], "charted", "{id}: {d}");
+            assert_eq!(d["depth_m"], 50.0, "{id}: {d}");
+            let their = d["ukc_m"].as_f64().unwrap();
+            assert!(
+                (their - ukc).abs() < 0.05,
+                "{id}: UKC {their} against {ukc}: {d}"
+            );
         }
         looks += 1;
         if ticks.iter().all(|&t| t >= 3.0) && looks >= 5 {
@@ -549,6 +605,17 @@ async fn the_shipped_harbour_approach_starts_afloat_and_straying_grounds() {
         "inbound aground at {:.1} s: {depth:?}, UKC {ukc:?}, heading {:.1}",
         aground["sim_time_s"], aground["heading_deg"]
     );
+    // Held aground: stopped, so no squat; on the shoal the sounder gives the draught's
+    // excess as a negative clearance.
+    let d = sounder("inbound").await;
+    match depth {
+        Depth::Charted(_) => {
+            assert_eq!(d["sounding"], "charted", "{d}");
+            assert!(d["ukc_m"].as_f64().unwrap() < 0.0, "{d}");
+        }
+        Depth::Land => assert_eq!(d["sounding"], "land", "{d}"),
+        Depth::Unknown => {}
+    }
     match depth {
         Depth::Charted(d) => assert_eq!(d, 16.0, "{aground}"),
         Depth::Land => {}

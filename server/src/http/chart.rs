@@ -1,5 +1,5 @@
-//! `/api/v1/chart` and `/api/v1/ships/{id}/cpa` (issue 21): the chart in force and the
-//! ships' closest points of approach.
+//! `/api/v1/chart`, `/api/v1/ships/{id}/cpa` and `/api/v1/ships/{id}/depth` (issue 21):
+//! the chart in force, the ships' closest points of approach and the water under them.
 //!
 //! A chart is uploaded whole with PUT (instructor): the body has its own limit,
 //! `[http] chart_limit_bytes` (16 MiB by default; every other route keeps the API's
@@ -12,12 +12,12 @@ use axum::extract::{Path, State};
 use axum::http::{header, HeaderMap};
 use axum::response::{IntoResponse, Response};
 use axum::Json;
-use client_proto::{ChartReply, CpaReply};
+use client_proto::{ChartReply, CpaReply, DepthReply, Sounding};
 
 use super::auth::principal;
 use super::ships::ask;
 use super::ApiState;
-use crate::chart::Chart;
+use crate::chart::{Chart, Depth};
 use crate::error::ApiError;
 use crate::sim::request::messages::Request;
 use crate::sim::session::chart_error;
@@ -98,4 +98,46 @@ pub async fn cpa(
         ));
     }
     Ok(Json(frame.cpa.reply(&id)))
+}
+
+/// The water under ship `id` at its last published state: the chart in force at its
+/// position, its draught, its squat and the under-keel clearance, as the groundings
+/// compute them (docs/charts.md), for the bridge console's sounder.
+pub async fn depth(
+    State(api): State<ApiState>,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+) -> Result<Json<DepthReply>, ApiError> {
+    principal(&api, &headers)?;
+    let frame = api.latest.borrow().clone();
+    let unknown = || ApiError::new(404, "unknown_ship", format!("no ship with id {id:?}"), None);
+    let s = frame
+        .states
+        .iter()
+        .find(|s| s.id == id)
+        .ok_or_else(unknown)?;
+    let model = api
+        .models
+        .iter()
+        .find(|m| m.id == s.model)
+        .ok_or_else(unknown)?;
+    let squat = crate::sim::contacts::barrass_squat_m(model.block_coefficient, s.speed_mps);
+    let (sounding, depth) = match &frame.chart {
+        None => (Sounding::NoChart, None),
+        Some(chart) => match chart.index.depth_at([s.x_m, s.y_m]) {
+            Depth::Charted(d) => (Sounding::Charted, Some(d)),
+            Depth::Land => (Sounding::Land, None),
+            Depth::Unknown => (Sounding::Uncharted, None),
+        },
+    };
+    Ok(Json(DepthReply {
+        id: s.id.clone(),
+        tick: s.tick,
+        sounding,
+        depth_m: depth,
+        draught_m: model.draught_m,
+        squat_m: squat,
+        ukc_m: depth.map(|d| d - model.draught_m - squat),
+        depth_to_draught: depth.map(|d| d / model.draught_m),
+    }))
 }

@@ -173,6 +173,7 @@ pub fn routes() -> Vec<(&'static str, &'static str, MethodRouter<ApiState>)> {
             put(chart::put).layer(DefaultBodyLimit::disable()),
         ),
         ("GET", "/api/v1/ships/{id}/cpa", get(chart::cpa)),
+        ("GET", "/api/v1/ships/{id}/depth", get(chart::depth)),
         // The JSON Schemas of the messages, generated from client-proto (issue 16).
         ("GET", "/api/v1/schemas/{name}", get(info::schema)),
     ]

@@ -100,6 +100,8 @@ pub fn model_info(model: &ShipModel) -> ModelInfo {
             .length_overall_m
             .unwrap_or(spec.particulars.length_m),
         beam_m: spec.particulars.beam_m,
+        draught_m: spec.particulars.draught_m,
+        block_coefficient: crate::sim::contacts::block_coefficient(model),
         approach_speed_mps: steady_surge_speed(model, spec.approach.rps),
         approach_rps: spec.approach.rps,
         max_rudder_deg: spec.limits.max_rudder_deg,

@@ -2,9 +2,9 @@
 //! and the responses each status gives. A unit test holds it equal to the router's routes.
 
 use client_proto::{
-    ChartReply, CpaReply, CreateShip, Environment, EnvironmentReply, FleetSummary, Health, HelmAck,
-    HelmCommand, ManoeuvreSpec, ManoeuvreStatus, ModelInfo, NmeaOutput, NmeaOutputSpec, PlaceReply,
-    PlaceShip, ShipState, SimStatus, SimUpdate, StationsInfo,
+    ChartReply, CpaReply, CreateShip, DepthReply, Environment, EnvironmentReply, FleetSummary,
+    Health, HelmAck, HelmCommand, ManoeuvreSpec, ManoeuvreStatus, ModelInfo, NmeaOutput,
+    NmeaOutputSpec, PlaceReply, PlaceShip, ShipState, SimStatus, SimUpdate, StationsInfo,
 };
 use serde_json::json;
 
@@ -572,6 +572,27 @@ pub(super) fn operations(s: &mut Schemas) -> Vec<Op> {
                 "getCpa",
                 "The closest point of approach and its time to every other ship within \
                  range, computed once a sim second.",
+            )
+        },
+        Op {
+            replies: vec![
+                (
+                    200,
+                    Own(
+                        "The water under the ship: charted depth, draught, squat and \
+                         under-keel clearance.",
+                        Some(s.response::<DepthReply>()),
+                    ),
+                ),
+                (404, Shared("UnknownShip")),
+            ],
+            ..op(
+                "GET",
+                "/api/v1/ships/{id}/depth",
+                "getDepth",
+                "The chart's depth at the ship's last published position, its squat \
+                 (Barrass, open water) and its under-keel clearance, as groundings compute \
+                 them.",
             )
         },
         Op {

@@ -434,6 +434,22 @@ function onEvent(e) {
   }
 }
 
+// The sounder: the chart's depth under the ship and the under-keel clearance (depth −
+// draught − squat, as groundings count it), once a second. The clearance turns red below
+// a tenth of the draught, a common harbour-approach minimum.
+const UKC_ALARM_FRACTION = 0.1;
+async function pollDepth() {
+  try {
+    const d = await api("GET", `/api/v1/ships/${encodeURIComponent(shipId)}/depth`);
+    const depth = d.depth_m ?? null;
+    fmt.setText("depth", depth !== null ? fmt.fixed(depth, 1) : d.sounding === "land" ? "LAND" : "—");
+    fmt.setText("ukc", d.ukc_m != null ? fmt.fixed(d.ukc_m, 1) : "—");
+    const low = d.ukc_m != null && d.ukc_m < UKC_ALARM_FRACTION * d.draught_m;
+    document.getElementById("ukc-readout").classList.toggle("alarm", low || d.sounding === "land");
+  } catch { /* no such ship yet, or the link is down: the stream says so */ }
+  setTimeout(pollDepth, 1000);
+}
+
 function link(state) {
   const b = document.getElementById("link-state");
   b.textContent = state === "live" ? "LIVE" : state.toUpperCase();
@@ -460,6 +476,7 @@ async function main() {
   slider.min = String(-model.max_rudder_deg);
   slider.max = String(model.max_rudder_deg);
   let builtFor = null;
+  pollDepth();
   openStream(`ships=${encodeURIComponent(shipId)}&summary=1`, {
     state: (states) => {
       onStates(states);
