@@ -19,7 +19,7 @@ use super::consts::{
     FourierLanes, GearLanes, HydroConsts, ModelConsts, PaperLanes, PropLanes, StandardLanes,
     WindLanes,
 };
-use super::shaft::{series_load, EngineLanes};
+use super::shaft::{in_ship_range, series_load, EngineLanes};
 use super::simd::{clamp, clamp_abs, max0, saturated_ratio, sel, splat, yaw_rate_split, F};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -199,11 +199,16 @@ fn joined_thrust(prop: PropRef<'_>, polynomial: F, u_p: F, n: F) -> (F, F) {
         None => (polynomial, F::ZERO),
         Some((p, f)) => {
             let on = p.on.simd_ne(F::ZERO);
-            let (thrust, torque, in_range) = series_load(p, f, u_p, n);
-            (
-                sel(on & !in_range, thrust, polynomial),
-                sel(on, torque, F::ZERO),
-            )
+            // The series' thrust is summed only when some lane takes it.
+            let series_thrust = on & !in_ship_range(p, u_p, n);
+            let with_thrust = series_thrust.any();
+            let (thrust, torque) = series_load(p, f, u_p, n, with_thrust);
+            let thrust = if with_thrust {
+                sel(series_thrust, thrust, polynomial)
+            } else {
+                polynomial
+            };
+            (thrust, sel(on, torque, F::ZERO))
         }
     }
 }

@@ -192,6 +192,11 @@ pub struct FourierLanes {
     pub b_t: [F; FOURIER_TERMS],
     pub a_q: [F; FOURIER_TERMS],
     pub b_q: [F; FOURIER_TERMS],
+    /// How many leading terms the series must sum: past them every coefficient of every
+    /// lane is +0.0, the zero padding of a shorter set (21 terms of B4-70 P/D 1.0 among
+    /// 31), whose terms add exactly nothing (see [`crate::lanes::shaft::series_load`]).
+    /// At least 2, so a NaN angle still reaches the sums as it did.
+    pub terms: usize,
 }
 
 impl FourierLanes {
@@ -199,11 +204,23 @@ impl FourierLanes {
         let g = |f: fn(&FourierConsts) -> &[f64; FOURIER_TERMS]| {
             std::array::from_fn(|k| F::new([f(p[0])[k], f(p[1])[k], f(p[2])[k], f(p[3])[k]]))
         };
+        // Bits, not `!= 0.0`: a −0.0 coefficient is not padding and is kept.
+        let used = |c: &FourierConsts, k: usize| {
+            [c.a_t[k], c.b_t[k], c.a_q[k], c.b_q[k]]
+                .iter()
+                .any(|x| x.to_bits() != 0)
+        };
+        let terms = (0..FOURIER_TERMS)
+            .rev()
+            .find(|&k| p.iter().any(|c| used(c, k)))
+            .map_or(0, |k| k + 1)
+            .max(2);
         FourierLanes {
             a_t: g(|c| &c.a_t),
             b_t: g(|c| &c.b_t),
             a_q: g(|c| &c.a_q),
             b_q: g(|c| &c.b_q),
+            terms,
         }
     }
 

@@ -22,11 +22,24 @@ use super::consts::{FourierLanes, PropLanes, FOURIER_TERMS};
 use super::simd::{clamp, sel, splat, F};
 use crate::engine::{torque_limit_fraction, Dir, EngineSpec, EngineState, Phase};
 
-/// Thrust (X_P = (1 − t)T, positive ahead) and torque (positive resisting ahead rotation)
-/// of the series, with `in_ship_range` the mask where the ship's polynomial gives the
-/// thrust instead ([`crate::four_quadrant::FourQuadrantPropeller::load`]).
+/// The mask where the ship's own polynomial gives the thrust instead of the series:
+/// n > 0 and 0 ≤ V_A ≤ J₀nD ([`crate::four_quadrant::FourQuadrantPropeller::in_ship_range`]).
 #[inline(always)]
-pub fn series_load(p: &PropLanes, f: &FourierLanes, v_a: F, n: F) -> (F, F, F) {
+pub fn in_ship_range(p: &PropLanes, v_a: F, n: F) -> F {
+    let zero = F::ZERO;
+    n.simd_gt(zero) & v_a.simd_ge(zero) & v_a.simd_le(p.j_zero * n * p.diameter)
+}
+
+/// Thrust (X_P = (1 − t)T, positive ahead) and torque (positive resisting ahead rotation)
+/// of the series ([`crate::four_quadrant::FourQuadrantPropeller::load`]).
+///
+/// The thrust half of the sum is formed only `with_thrust`; without it the thrust returned
+/// is 0 and must not be used. Why: the torque is needed in every lane with the propeller
+/// (the governor balances it), the series thrust only where the ship's polynomial is not
+/// fitted ([`in_ship_range`]), which ahead is nowhere, and the sums are a third of the step.
+/// Both sums are accumulated independently, so leaving one out never changes the other.
+#[inline(always)]
+pub fn series_load(p: &PropLanes, f: &FourierLanes, v_a: F, n: F, with_thrust: bool) -> (F, F) {
     let zero = F::ZERO;
     let nd = splat(0.7 * PI) * n * p.diameter;
     let v2 = v_a * v_a + nd * nd;
@@ -39,21 +52,44 @@ pub fn series_load(p: &PropLanes, f: &FourierLanes, v_a: F, n: F) -> (F, F, F) {
     );
     let angle = sel(q1, stretched, beta);
     let (s1, c1) = angle.sin_cos();
+    let (ct, cq) = if with_thrust {
+        fourier_sums::<true>(f, s1, c1)
+    } else {
+        fourier_sums::<false>(f, s1, c1)
+    };
+    let still = v2.simd_eq(zero);
+    let torque = sel(still, zero, p.s_q * cq * v2 * p.torque_area);
+    let thrust = if with_thrust {
+        sel(still, zero, p.s_t * ct * v2 * p.thrust_area)
+    } else {
+        zero
+    };
+    (thrust, torque)
+}
+
+/// (C_T*, C_Q*) of [`crate::four_quadrant::FourierSet::coefficients`] from sin β and cos β,
+/// over the first [`FourierLanes::terms`] terms only (C_T* is 0 unless `THRUST`).
+///
+/// Why stopping there changes no bit: every later term has +0.0 for all four
+/// coefficients in every lane, so it is ±0 while cos kβ and sin kβ are finite, and adding
+/// ±0 leaves the sums as they are, since a sum that starts at +0.0 is never −0.0 (an IEEE
+/// sum is −0 only of two −0s). Where the angle is NaN the recurrence is NaN from k = 1,
+/// and both sums are NaN with or without the padding (terms ≥ 2).
+#[inline(always)]
+fn fourier_sums<const THRUST: bool>(f: &FourierLanes, s1: F, c1: F) -> (F, F) {
+    let zero = F::ZERO;
     let (mut s, mut c) = (zero, F::ONE);
     let (mut ct, mut cq) = (zero, zero);
-    for k in 0..FOURIER_TERMS {
-        ct = ct + (f.a_t[k] * c + f.b_t[k] * s);
+    for k in 0..f.terms.min(FOURIER_TERMS) {
+        if THRUST {
+            ct = ct + (f.a_t[k] * c + f.b_t[k] * s);
+        }
         cq = cq + (f.a_q[k] * c + f.b_q[k] * s);
         let next_c = c * c1 - s * s1;
         s = s * c1 + c * s1;
         c = next_c;
     }
-    let still = v2.simd_eq(zero);
-    let torque = sel(still, zero, p.s_q * cq * v2 * p.torque_area);
-    let thrust = sel(still, zero, p.s_t * ct * v2 * p.thrust_area);
-    let in_ship_range =
-        n.simd_gt(zero) & v_a.simd_ge(zero) & v_a.simd_le(p.j_zero * n * p.diameter);
-    (thrust, torque, in_ship_range)
+    (ct, cq)
 }
 
 /// One step's engine constants of four ships, phase held: what
