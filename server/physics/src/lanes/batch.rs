@@ -567,7 +567,12 @@ pub fn derivatives_with_shaft(
         f.n = sel(live, f.n + w.n, f.n);
     }
     let acc = accelerations(&model.hydro, &f, u, v, r);
-    let n_dot = engine.map_or(F::ZERO, |e| e.shaft_acceleration(k.n, torque));
+    // A `match`, not `Option::map_or`: the generic `map_or` was not inlined, so the shaft
+    // ran out of line in baseline (SSE2) code even in the AVX2 copy of the step.
+    let n_dot = match engine {
+        Some(e) => e.shaft_acceleration(k.n, torque),
+        None => F::ZERO,
+    };
     (
         [
             u * k.cos_psi - v * k.sin_psi + env.current_north,
