@@ -223,6 +223,10 @@ fn with_side_force(prop: PropRef<'_>, f: ForceLanes, u: F, n: F) -> ForceLanes {
     };
     let zero = F::ZERO;
     let live = p.side_on.simd_ne(zero) & n.simd_lt(zero);
+    // Ahead no lane turns astern: every lane would keep `f`'s bits, so skip the sums.
+    if !live.any() {
+        return f;
+    }
     let a = n * p.side_diameter;
     let a2 = a * a;
     let ua = u * a;
