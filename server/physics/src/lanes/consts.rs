@@ -156,6 +156,10 @@ pub struct FourierConsts {
     pub b_t: [f64; FOURIER_TERMS],
     pub a_q: [f64; FOURIER_TERMS],
     pub b_q: [f64; FOURIER_TERMS],
+    /// The leading terms that carry a coefficient (0 without a set): past them all four
+    /// are the +0.0 padding. Counted once here, since a group of different models is
+    /// gathered every step; see [`FourierLanes::terms`].
+    pub terms: usize,
 }
 
 impl Default for FourierConsts {
@@ -165,6 +169,7 @@ impl Default for FourierConsts {
             b_t: [0.0; FOURIER_TERMS],
             a_q: [0.0; FOURIER_TERMS],
             b_q: [0.0; FOURIER_TERMS],
+            terms: 0,
         }
     }
 }
@@ -176,12 +181,24 @@ impl FourierConsts {
             out[..c.len()].copy_from_slice(c);
             out
         };
-        FourierConsts {
+        let mut c = FourierConsts {
             a_t: pad(set.a_t),
             b_t: pad(set.b_t),
             a_q: pad(set.a_q),
             b_q: pad(set.b_q),
-        }
+            terms: 0,
+        };
+        // Bits, not `!= 0.0`: a −0.0 coefficient is not padding and is kept.
+        let used = |k: usize| {
+            [c.a_t[k], c.b_t[k], c.a_q[k], c.b_q[k]]
+                .iter()
+                .any(|x| x.to_bits() != 0)
+        };
+        c.terms = (0..FOURIER_TERMS)
+            .rev()
+            .find(|&k| used(k))
+            .map_or(0, |k| k + 1);
+        c
     }
 }
 
@@ -204,17 +221,7 @@ impl FourierLanes {
         let g = |f: fn(&FourierConsts) -> &[f64; FOURIER_TERMS]| {
             std::array::from_fn(|k| F::new([f(p[0])[k], f(p[1])[k], f(p[2])[k], f(p[3])[k]]))
         };
-        // Bits, not `!= 0.0`: a −0.0 coefficient is not padding and is kept.
-        let used = |c: &FourierConsts, k: usize| {
-            [c.a_t[k], c.b_t[k], c.a_q[k], c.b_q[k]]
-                .iter()
-                .any(|x| x.to_bits() != 0)
-        };
-        let terms = (0..FOURIER_TERMS)
-            .rev()
-            .find(|&k| p.iter().any(|c| used(c, k)))
-            .map_or(0, |k| k + 1)
-            .max(2);
+        let terms = p.iter().map(|c| c.terms).max().unwrap_or(0).max(2);
         FourierLanes {
             a_t: g(|c| &c.a_t),
             b_t: g(|c| &c.b_t),
