@@ -19,7 +19,7 @@ use super::consts::{
     FourierLanes, GearLanes, HydroConsts, ModelConsts, PaperLanes, PropLanes, StandardLanes,
     WindLanes,
 };
-use super::shaft::{series_load, EngineLanes};
+use super::shaft::{in_ship_range, series_load, EngineLanes};
 use super::simd::{clamp, clamp_abs, max0, saturated_ratio, sel, splat, yaw_rate_split, F};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -199,11 +199,16 @@ fn joined_thrust(prop: PropRef<'_>, polynomial: F, u_p: F, n: F) -> (F, F) {
         None => (polynomial, F::ZERO),
         Some((p, f)) => {
             let on = p.on.simd_ne(F::ZERO);
-            let (thrust, torque, in_range) = series_load(p, f, u_p, n);
-            (
-                sel(on & !in_range, thrust, polynomial),
-                sel(on, torque, F::ZERO),
-            )
+            // The series' thrust is summed only when some lane takes it.
+            let series_thrust = on & !in_ship_range(p, u_p, n);
+            let with_thrust = series_thrust.any();
+            let (thrust, torque) = series_load(p, f, u_p, n, with_thrust);
+            let thrust = if with_thrust {
+                sel(series_thrust, thrust, polynomial)
+            } else {
+                polynomial
+            };
+            (thrust, sel(on, torque, F::ZERO))
         }
     }
 }
@@ -218,6 +223,10 @@ fn with_side_force(prop: PropRef<'_>, f: ForceLanes, u: F, n: F) -> ForceLanes {
     };
     let zero = F::ZERO;
     let live = p.side_on.simd_ne(zero) & n.simd_lt(zero);
+    // Ahead no lane turns astern: every lane would keep `f`'s bits, so skip the sums.
+    if !live.any() {
+        return f;
+    }
     let a = n * p.side_diameter;
     let a2 = a * a;
     let ua = u * a;
@@ -562,7 +571,12 @@ pub fn derivatives_with_shaft(
         f.n = sel(live, f.n + w.n, f.n);
     }
     let acc = accelerations(&model.hydro, &f, u, v, r);
-    let n_dot = engine.map_or(F::ZERO, |e| e.shaft_acceleration(k.n, torque));
+    // A `match`, not `Option::map_or`: the generic `map_or` was not inlined, so the shaft
+    // ran out of line in baseline (SSE2) code even in the AVX2 copy of the step.
+    let n_dot = match engine {
+        Some(e) => e.shaft_acceleration(k.n, torque),
+        None => F::ZERO,
+    };
     (
         [
             u * k.cos_psi - v * k.sin_psi + env.current_north,
