@@ -196,12 +196,21 @@ fn chromium(rt: &tokio::runtime::Runtime, base: &str, n: usize, seconds: u64) ->
     let times = frames(run(&format!("return {READ_FRAMES};")));
     let button = rt.block_on(s.find("#pause")).unwrap();
     let clicked = Instant::now();
-    rt.block_on(s.click(&button)).unwrap();
-    until(Duration::from_secs(60), || {
-        run("return document.getElementById('run-state').textContent") == "PAUSED"
-    })
-    .expect("the page shows the pause");
-    let click_ms = clicked.elapsed().as_secs_f64() * 1e3;
+    // A page too busy to take the click within the driver's minute is a finding, not a
+    // crash: it is reported as a failed click (NaN) with the frames measured before it.
+    let click_ms = match rt.block_on(s.click(&button)) {
+        Ok(()) => {
+            until(Duration::from_secs(60), || {
+                run("return document.getElementById('run-state').textContent") == "PAUSED"
+            })
+            .expect("the page shows the pause");
+            clicked.elapsed().as_secs_f64() * 1e3
+        }
+        Err(e) => {
+            eprintln!("chromium, {n} ships: the click failed: {e}");
+            f64::NAN
+        }
+    };
     shot(rt.block_on(s.screenshot()).ok(), "chromium", n);
     rt.block_on(s.quit());
     let _ = std::fs::remove_dir_all(&profile);

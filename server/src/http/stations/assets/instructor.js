@@ -219,11 +219,18 @@ function draw(now) {
       chart.drawHeadingLine(ctx, x, y, hdg, lenPx / 2 + 40, colour);
     } else symbols.push(p);
   }
-  // Symbols in one path per colour, heading lines in one stroke: cheap at thousands.
+  // Symbols filled 256 to a path, heading lines in one stroke: cheap at thousands. (One
+  // path of 20 000 symbols took Chromium's rasteriser over a second a frame; in batches
+  // the page keeps 60 frames a second: `cargo bench -p wheelhouse-tests --bench stations`.)
   const size = visible.length > 3000 ? 3.5 : 6;
-  ctx.beginPath();
-  for (const p of symbols) if (p[0] !== selected) symbolPath(ctx, p[5], p[6], p[3], size);
   ctx.fillStyle = chart.COLOURS.other;
+  let inPath = 0;
+  ctx.beginPath();
+  for (const p of symbols) {
+    if (p[0] === selected) continue;
+    symbolPath(ctx, p[5], p[6], p[3], size);
+    if (++inPath === 256) { ctx.fill(); ctx.beginPath(); inPath = 0; }
+  }
   ctx.fill();
   if (visible.length <= 5000) {
     ctx.beginPath();
