@@ -16,6 +16,12 @@ pub struct ApiError {
 }
 
 impl ApiError {
+    /// The answer to a request for a ship the session does not have (404 `unknown_ship`),
+    /// the same from every route and from the session itself.
+    pub fn unknown_ship(id: &str) -> Self {
+        ApiError::new(404, "unknown_ship", format!("no ship with id {id:?}"), None)
+    }
+
     pub fn new(status: u16, code: &str, message: impl Into<String>, field: Option<&str>) -> Self {
         ApiError {
             status,

@@ -218,6 +218,28 @@ pub fn kill_group(child: &mut std::process::Child) {
     let _ = child.wait();
 }
 
+/// The W3C key actions that press and release each key of `keys` in turn (a key press,
+/// not typed text), the same in classic WebDriver and in BiDi.
+pub fn key_actions(keys: &str) -> Vec<serde_json::Value> {
+    keys.chars()
+        .flat_map(|k| {
+            let k = k.to_string();
+            [
+                serde_json::json!({ "type": "keyDown", "value": k }),
+                serde_json::json!({ "type": "keyUp", "value": k }),
+            ]
+        })
+        .collect()
+}
+
+/// `what` as a file name: every character but ASCII letters and digits made `-` (the
+/// name of a screenshot taken when a wait for `what` times out).
+pub fn file_stem(what: &str) -> String {
+    what.chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
+        .collect()
+}
+
 /// Standard base64 (with padding), as both WebDriver protocols send screenshots.
 pub fn base64_decode(text: &str) -> Option<Vec<u8>> {
     let value = |c: u8| match c {

@@ -139,10 +139,7 @@ impl Browser {
                 return v;
             }
             if Instant::now() > deadline {
-                let name: String = what
-                    .chars()
-                    .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
-                    .collect();
+                let name = wheelhouse_tests::file_stem(what);
                 match self.client.screenshot().await {
                     Ok(png) => {
                         let _ = std::fs::write(self.shots.join(format!("failed-{name}.png")), png);

@@ -101,10 +101,7 @@ impl Firefox {
                 return v;
             }
             if Instant::now() > deadline {
-                let name: String = what
-                    .chars()
-                    .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
-                    .collect();
+                let name = wheelhouse_tests::file_stem(what);
                 match self.b().screenshot() {
                     Ok(png) => {
                         let _ = std::fs::write(
@@ -203,6 +200,11 @@ fn the_bridge_console_steers_from_the_keyboard_in_firefox() {
     ff.wait("#autopilot showing HOLD", |f| {
         f.b().text("autopilot").starts_with("HOLD").then_some(())
     });
+    // The session's autopilot event in the ship's log, in words (not its JSON detail).
+    ff.wait("the autopilot event in the log", |f| {
+        let log = f.b().text("events");
+        (log.contains("kvlcc2: heading hold") && !log.contains("{\"")).then_some(())
+    });
     // A telegraph click: the server gives the position's revolutions (the ship file's).
     let models = ship("/api/v1/models");
     let half_ahead = models
@@ -281,6 +283,12 @@ fn the_instructor_console_pauses_and_scales_time_in_firefox() {
     ff.b().click("#pause").unwrap();
     ff.wait("running again", |_| {
         (api("/api/v1/sim")["paused"] == json!(false)).then_some(())
+    });
+    // The clock runs on the page between clock changes (from the fleet summary).
+    let shown = ff.b().text("sim-time");
+    ff.wait("#sim-time running on", |f| {
+        let now = f.b().text("sim-time");
+        (now != shown && now.contains(':')).then_some(())
     });
     ff.b().click("#fleet tbody tr[data-id='kvlcc2']").unwrap();
     ff.wait("the selected ship's values", |f| {

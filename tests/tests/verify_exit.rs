@@ -68,6 +68,27 @@ fn rewrite(
     wheelhouse_tests::rewrite_recording(src, dst, meta, |topic, data| Some(edit(topic, data)));
 }
 
+/// A copy of `src` in which the field `field` picks of kvlcc2's state at `tick` has its
+/// lowest bit flipped: one ulp, the smallest change a verification must see.
+fn flip_low_bit(src: &Path, dst: &Path, tick: u64, field: impl Fn(&mut ShipState) -> &mut f64) {
+    rewrite(
+        src,
+        dst,
+        |_| {},
+        |topic, data| {
+            if topic != "/ships/kvlcc2/state" {
+                return data.to_vec();
+            }
+            let mut s: ShipState = serde_json::from_slice(data).unwrap();
+            if s.tick == tick {
+                let v = field(&mut s);
+                *v = f64::from_bits(v.to_bits() ^ 1);
+            }
+            serde_json::to_vec(&s).unwrap()
+        },
+    );
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn verify_exits_0_identical_1_different_2_cannot_verify() {
     let dir = scratch_dir("verify-exit", "codes");
@@ -110,21 +131,7 @@ async fn verify_exits_0_identical_1_different_2_cannot_verify() {
         .unwrap()
         .clone();
     let tampered = dir.join("tampered.mcap");
-    rewrite(
-        &path,
-        &tampered,
-        |_| {},
-        |topic, data| {
-            if topic != "/ships/kvlcc2/state" {
-                return data.to_vec();
-            }
-            let mut s: ShipState = serde_json::from_slice(data).unwrap();
-            if s.tick == target.tick {
-                s.heading_deg = f64::from_bits(s.heading_deg.to_bits() ^ 1);
-            }
-            serde_json::to_vec(&s).unwrap()
-        },
-    );
+    flip_low_bit(&path, &tampered, target.tick, |s| &mut s.heading_deg);
     let (code, _, stderr) = run(&["replay", tampered.to_str().unwrap(), "--verify"]);
     assert_eq!(code, 1, "{stderr}");
     assert!(
@@ -476,21 +483,7 @@ async fn a_rolled_session_verifies_through_every_part_in_order() {
         .unwrap()
         .clone();
     let tampered = copy.join(files[1].file_name().unwrap());
-    rewrite(
-        &files[1],
-        &tampered,
-        |_| {},
-        |topic, data| {
-            if topic != "/ships/kvlcc2/state" {
-                return data.to_vec();
-            }
-            let mut s: ShipState = serde_json::from_slice(data).unwrap();
-            if s.tick == target.tick {
-                s.sog_kn = f64::from_bits(s.sog_kn.to_bits() ^ 1);
-            }
-            serde_json::to_vec(&s).unwrap()
-        },
-    );
+    flip_low_bit(&files[1], &tampered, target.tick, |s| &mut s.sog_kn);
     let copied_first = copy.join(first.file_name().unwrap());
     let (code, _, stderr) = run(&["replay", copied_first.to_str().unwrap(), "--verify"]);
     assert_eq!(code, 1, "{stderr}");

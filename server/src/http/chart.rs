@@ -90,12 +90,7 @@ pub async fn cpa(
     principal(&api, &headers)?;
     let frame = api.latest.borrow().clone();
     if !frame.states.iter().any(|s| s.id == id) {
-        return Err(ApiError::new(
-            404,
-            "unknown_ship",
-            format!("no ship with id {id:?}"),
-            None,
-        ));
+        return Err(ApiError::unknown_ship(&id));
     }
     Ok(Json(frame.cpa.reply(&id)))
 }
@@ -110,7 +105,7 @@ pub async fn depth(
 ) -> Result<Json<DepthReply>, ApiError> {
     principal(&api, &headers)?;
     let frame = api.latest.borrow().clone();
-    let unknown = || ApiError::new(404, "unknown_ship", format!("no ship with id {id:?}"), None);
+    let unknown = || ApiError::unknown_ship(&id);
     let s = frame
         .states
         .iter()

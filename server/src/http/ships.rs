@@ -79,12 +79,7 @@ pub async fn get_one(
             return Ok(Json(ShipView { state }));
         }
     }
-    Err(ApiError::new(
-        404,
-        "unknown_ship",
-        format!("no ship with id {id:?}"),
-        None,
-    ))
+    Err(ApiError::unknown_ship(&id))
 }
 
 /// The `Authorization` header as received, which the owner of a ship checks again when

@@ -196,9 +196,11 @@ pub fn session_files(path: &Path) -> anyhow::Result<Vec<PathBuf>> {
             .strip_prefix(stem)?
             .strip_prefix(".part")?
             .strip_suffix(".mcap")?;
-        (digits.len() == 4 && digits.bytes().all(|b| b.is_ascii_digit()))
-            .then(|| digits.parse().ok())
-            .flatten()
+        if digits.len() == 4 && digits.bytes().all(|b| b.is_ascii_digit()) {
+            digits.parse().ok()
+        } else {
+            None
+        }
     };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_owned(),

@@ -57,7 +57,7 @@ use inbox::Inbox;
 use orders::Received;
 use outbox::{At, Outbox};
 use pilots::Pilots;
-use roster::{unknown_ship, Roster};
+use roster::Roster;
 use surroundings::Surroundings;
 use training::InstructorClock;
 
@@ -290,7 +290,7 @@ impl Session {
     /// `remove_ship` session event.
     pub fn remove_by(&mut self, id: &str, author: &str) -> Result<(), ApiError> {
         if !self.roster.plan_remove(id) {
-            return Err(unknown_ship(id));
+            return Err(ApiError::unknown_ship(id));
         }
         self.inbox.push(Action::Remove {
             id: id.to_owned(),
@@ -325,7 +325,7 @@ impl Session {
         // An id no ship can have is not an order for any ship: there is nothing to
         // record it against (ids become record topics and key segments).
         if !client_proto::is_valid_ship_id(id) {
-            return Err(unknown_ship(id));
+            return Err(ApiError::unknown_ship(id));
         }
         let mut received = Received {
             id,
@@ -420,7 +420,7 @@ impl Session {
         let model = self
             .roster
             .planned(&id)
-            .ok_or_else(|| unknown_ship(&id))?
+            .ok_or_else(|| ApiError::unknown_ship(&id))?
             .clone();
         let full_ahead = self.roster.full_ahead_speed(&model);
         training::check_place(&id, &model, &place, full_ahead)?;
@@ -487,7 +487,7 @@ impl Session {
         let model = self
             .roster
             .planned(id)
-            .ok_or_else(|| unknown_ship(id))?
+            .ok_or_else(|| ApiError::unknown_ship(id))?
             .clone();
         check_spec(&spec, &model)?;
         let at = self.next_at();

@@ -224,16 +224,7 @@ impl Bidi {
     /// Presses and releases each key of `keys` in turn, as real key input to whatever has
     /// the focus (the document, when nothing was clicked).
     pub fn press(&mut self, keys: &str) -> BidiResult<()> {
-        let actions: Vec<Value> = keys
-            .chars()
-            .flat_map(|k| {
-                let k = k.to_string();
-                [
-                    json!({ "type": "keyDown", "value": k }),
-                    json!({ "type": "keyUp", "value": k }),
-                ]
-            })
-            .collect();
+        let actions = wheelhouse_tests::key_actions(keys);
         let context = self.context.clone();
         self.send(
             "input.performActions",

@@ -206,16 +206,7 @@ impl Session {
     /// Presses and releases each key of `keys` in turn, sent to whatever has the focus
     /// (the document, when nothing was clicked): a key press, not typed text.
     pub async fn press(&self, keys: &str) -> WdResult<()> {
-        let actions: Vec<Value> = keys
-            .chars()
-            .flat_map(|k| {
-                let k = k.to_string();
-                [
-                    json!({ "type": "keyDown", "value": k }),
-                    json!({ "type": "keyUp", "value": k }),
-                ]
-            })
-            .collect();
+        let actions = wheelhouse_tests::key_actions(keys);
         let body = json!({ "actions": [{ "type": "key", "id": "keyboard", "actions": actions }] });
         self.cmd(reqwest::Method::POST, "/actions", Some(body))
             .await?;

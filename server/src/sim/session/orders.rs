@@ -12,7 +12,7 @@
 use client_proto::{HelmAck, HelmCommand, HelmOrder, HelmRecord, OrderSource, Telegraph};
 
 use super::outbox::{Outbox, Ticks};
-use super::roster::{unknown_ship, Roster};
+use super::roster::Roster;
 use crate::error::ApiError;
 use crate::sim::request::validate::check_helm;
 use crate::sim::wire::telegraph_rps;
@@ -41,7 +41,7 @@ impl Received<'_> {
         };
         let model = roster
             .planned(self.id)
-            .ok_or_else(|| unknown_ship(self.id))?;
+            .ok_or_else(|| ApiError::unknown_ship(self.id))?;
         self.order.rps = Some(telegraph_rps(model, t)?);
         Ok(())
     }
@@ -95,7 +95,9 @@ pub(super) fn check_helm_order(
     id: &str,
     order: &HelmOrder,
 ) -> Result<(), ApiError> {
-    let model = roster.planned(id).ok_or_else(|| unknown_ship(id))?;
+    let model = roster
+        .planned(id)
+        .ok_or_else(|| ApiError::unknown_ship(id))?;
     if roster.is_frozen(id) {
         return Err(ApiError::new(
             409,
@@ -114,7 +116,9 @@ pub(super) fn check_helm_order(
 /// (if given) within the engine's range. The heading was checked at the request
 /// boundary ([`AutopilotHeading`](crate::sim::request::validate::AutopilotHeading)).
 pub(super) fn check_autopilot(roster: &Roster, id: &str, rps: Option<f64>) -> Result<(), ApiError> {
-    let model = roster.planned(id).ok_or_else(|| unknown_ship(id))?;
+    let model = roster
+        .planned(id)
+        .ok_or_else(|| ApiError::unknown_ship(id))?;
     if let Some(rps) = rps {
         check_helm(
             &HelmOrder {

@@ -388,9 +388,3 @@ impl Roster {
             .collect()
     }
 }
-
-/// The answer to a request for a ship the session does not have (or will not have, once
-/// the accepted requests are applied).
-pub(super) fn unknown_ship(id: &str) -> ApiError {
-    ApiError::new(404, "unknown_ship", format!("no ship with id {id:?}"), None)
-}
