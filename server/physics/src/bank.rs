@@ -79,6 +79,26 @@ pub fn influence_distance_m(ship: &BankShip, depth_m: Option<f64>) -> f64 {
     INFLUENCE_BEAMS * ship.beam_m * (1.0 + f_nh)
 }
 
+/// Whether every bank at least `clear_m` from the ship is beyond its influence distance
+/// ([`influence_distance_m`]) with room to spare: a millimetre, and 0.01 % of the speed. A
+/// test with no square root, for passing over the ships far from every bank; `false` when
+/// in doubt (any non-finite input).
+pub fn beyond_reach(ship: &BankShip, clear_m: f64, depth_m: Option<f64>) -> bool {
+    let kb = INFLUENCE_BEAMS * ship.beam_m;
+    // The distance's excess over K B, in K B: what F_nh may reach.
+    let spare = (clear_m - 0.001) / kb - 1.0;
+    if !(spare >= 0.0 && spare.is_finite() && ship.u_mps.is_finite()) {
+        return false;
+    }
+    match depth_m {
+        // F_nh = |u|/√(g h) < spare, squared.
+        Some(h) if h.is_finite() && h > 0.0 => {
+            1.0001 * ship.u_mps * ship.u_mps < spare * spare * GRAVITY * h
+        }
+        _ => spare > 0.0,
+    }
+}
+
 /// D(h) = h/(h − T), held at h/T = [`MIN_DEPTH_RATIO`]; 1 in deep water (`None`).
 pub fn depth_factor(draught_m: f64, depth_m: Option<f64>) -> f64 {
     match depth_m {

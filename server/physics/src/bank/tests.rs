@@ -247,3 +247,46 @@ fn starboard_opt(d: Option<f64>) -> Banks {
         starboard_m: d,
     }
 }
+
+/// `beyond_reach` never says so of a distance within the influence distance, and says so
+/// of distances a little beyond it: over speeds from astern to 20 kn and depths from h/T
+/// 1.05 to deep water, on a grid of distances around the influence distance.
+#[test]
+fn beyond_reach_is_never_wrong_and_rarely_unsure() {
+    let mut said = 0;
+    for ku in -40..=40 {
+        let u = f64::from(ku) * 0.25 * KNOT;
+        for depth in [
+            Some(21.9),
+            Some(25.0),
+            Some(31.2),
+            Some(60.0),
+            Some(400.0),
+            None,
+        ] {
+            let ship = kvlcc2_at(u);
+            let reach = influence_distance_m(&ship, depth);
+            for k in -200..=200 {
+                let clear = reach * (1.0 + f64::from(k) * 1e-3);
+                if beyond_reach(&ship, clear, depth) {
+                    said += 1;
+                    assert!(clear > reach, "u {u}, h {depth:?}: {clear} within {reach}");
+                    // And with no bank within reach the force is exactly zero there.
+                    let f = bank_force(&ship, &starboard(clear), depth, RHO);
+                    assert!(f.is_zero(), "u {u}, h {depth:?}, {clear} m: {f:?}");
+                } else {
+                    // Unsure only within a hair of the influence distance.
+                    assert!(
+                        clear < reach * 1.001 + 0.001,
+                        "u {u}, h {depth:?}: {clear} of {reach}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(said > 0);
+    // Nothing non-finite is beyond reach.
+    let ship = kvlcc2_at(f64::NAN);
+    assert!(!beyond_reach(&ship, 1e6, Some(30.0)));
+    assert!(!beyond_reach(&kvlcc2_at(5.0), f64::NAN, Some(30.0)));
+}

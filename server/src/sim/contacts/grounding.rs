@@ -49,7 +49,7 @@ pub struct Grounding {
     on_land: bool,
 }
 
-pub fn check(chart: &Chart, model: &ShipModel, s: &ShipState) -> Option<Grounding> {
+pub fn check(chart: &Chart, model: &ShipModel, s: &ShipState, depth: Depth) -> Option<Grounding> {
     // Every ship, every tick: no square root or division that the common case (afloat,
     // far from land) can do without.
     let speed2 = s.u_mps * s.u_mps + s.v_mps * s.v_mps;
@@ -62,7 +62,7 @@ pub fn check(chart: &Chart, model: &ShipModel, s: &ShipState) -> Option<Groundin
         ukc_m: None,
         on_land: false,
     };
-    match chart.index.depth_at([s.x_m, s.y_m]) {
+    match depth {
         Depth::Land => {
             return Some(Grounding {
                 on_land: true,

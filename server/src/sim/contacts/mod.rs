@@ -25,7 +25,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use client_proto::{ShipEvent, ShipEventKind};
 use serde::{Deserialize, Serialize};
 
-use crate::chart::Chart;
+use crate::chart::{Chart, Depth};
 use crate::physics::{ShipModel, ShipState};
 
 pub use cpa::{Cpa, CpaEntry, CpaTable, TableView};
@@ -125,6 +125,10 @@ pub struct Contacts {
     /// The table being built, if its ships span more than this tick.
     cpa_work: Option<cpa::CpaWork>,
     cpa: std::sync::Arc<Cpa>,
+    /// The chart's depth under each ship at the last check, with the position it was read
+    /// at (its bits): the next tick's shallow-water models start from the same positions
+    /// unless a ship was placed, so `under_keel` reads it here instead of again.
+    depths: Vec<Option<([u64; 2], Depth)>>,
 }
 
 impl Contacts {
@@ -147,6 +151,22 @@ impl Contacts {
     /// Releases a ship the instructor re-placed; `true` if it was aground.
     pub fn refloat(&mut self, id: &str) -> bool {
         self.aground.remove(id).is_some()
+    }
+
+    /// The depth under ship `i` if it is where the last check read it, `at` (the same
+    /// bits), on the chart in force then.
+    pub fn depth_read_at(&self, i: usize, at: [f64; 2]) -> Option<Depth> {
+        match self.depths.get(i) {
+            Some(Some((bits, depth))) if *bits == [at[0].to_bits(), at[1].to_bits()] => {
+                Some(*depth)
+            }
+            _ => None,
+        }
+    }
+
+    /// A new chart: the depths read on the old one are forgotten.
+    pub fn chart_changed(&mut self) {
+        self.depths.clear();
     }
 
     /// Forgets a ship that left the session.
@@ -184,14 +204,18 @@ impl Contacts {
                 }
             }
         }
+        self.depths.clear();
         if let Some(chart) = chart {
+            self.depths.resize(ships.ids.len(), None);
             for (i, id) in ships.ids.iter().enumerate() {
                 // (The map is empty in most sessions: no hash of the id then.)
                 if ships.skip[i] || (!self.aground.is_empty() && self.aground.contains_key(*id)) {
                     continue;
                 }
                 let s = &mut ships.states[i];
-                if let Some(g) = grounding::check(chart, &ships.models[i], s) {
+                let depth = chart.index.depth_at([s.x_m, s.y_m]);
+                self.depths[i] = Some(([s.x_m.to_bits(), s.y_m.to_bits()], depth));
+                if let Some(g) = grounding::check(chart, &ships.models[i], s, depth) {
                     events.push(g.event(id, tick, sim_time_s));
                     self.aground.insert(
                         (*id).to_owned(),

@@ -67,6 +67,8 @@ impl Waters {
         self.chart = Some(chart);
         self.changed = true;
         self.keels.chart_changed();
+        self.confined.chart_changed();
+        self.contacts.chart_changed();
     }
 
     /// Before the fleet step: every ship's model corrected for the depth under it, and
@@ -75,13 +77,20 @@ impl Waters {
         let Some(chart) = &self.chart else {
             return;
         };
-        let depths = self.keels.before_step(chart, roster);
+        let contacts = &self.contacts;
+        let depths = self
+            .keels
+            .before_step(chart, roster, |i, at| contacts.depth_read_at(i, at));
         let settings = self.contacts.settings();
         let switches = Switches {
             bank_effect: settings.bank_effect,
             ship_interaction: settings.ship_interaction,
         };
+        // Who takes part matters only where the forces act (a chart with banks).
+        let acts = (switches.bank_effect || switches.ship_interaction)
+            && !chart.index.bank_segments().is_empty();
         let takes_part: Vec<bool> = (0..roster.len())
+            .filter(|_| acts)
             .map(|i| {
                 let e = roster.entry(i);
                 !e.fresh && !roster.fleet().frozen[i] && !self.contacts.is_aground(&e.id)

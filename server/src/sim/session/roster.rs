@@ -67,6 +67,9 @@ pub(super) struct Roster {
     /// Existing ships whose removal is pending.
     leaving: BTreeSet<String>,
     generated_ids: u64,
+    /// Counts the ships added and removed: the same count means the same ship at each
+    /// index (what `confined`'s neighbour list is kept for).
+    generation: u64,
     max_ships: usize,
     /// Each model's steady speed at full ahead (what a requested speed is checked against).
     full_ahead_speed: HashMap<String, f64>,
@@ -268,6 +271,7 @@ impl Roster {
             rudder_order_rad: orders.rudder_deg.to_radians(),
             rps_order: orders.rps,
         };
+        self.generation += 1;
         let i = self.fleet.push(model.clone(), state, controls);
         self.index.insert(id.clone(), i);
         self.ships.push(ShipEntry {
@@ -285,6 +289,7 @@ impl Roster {
     pub fn remove(&mut self, id: &str) -> Option<bool> {
         let i = self.index.remove(id)?;
         let was_published = !self.ships[i].fresh;
+        self.generation += 1;
         self.fleet.swap_remove(i);
         self.ships.swap_remove(i);
         if let Some(moved) = self.ships.get(i) {
@@ -309,6 +314,11 @@ impl Roster {
 
     pub fn len(&self) -> usize {
         self.ships.len()
+    }
+
+    /// Changes whenever a ship is added or removed (see the field).
+    pub fn generation(&self) -> u64 {
+        self.generation
     }
 
     pub fn entry(&self, i: usize) -> &ShipEntry {

@@ -54,17 +54,25 @@ impl UnderKeel {
 
     /// Gives every ship of `roster` the model of the depth under it on `chart`, and
     /// returns those depths (for the forces of confined water, read at the same moment).
-    pub fn before_step(&mut self, chart: &Chart, roster: &mut Roster) -> Vec<Depth> {
+    /// `read(i, at)` is the depth already read at `at` for ship `i`, if it was.
+    pub fn before_step(
+        &mut self,
+        chart: &Chart,
+        roster: &mut Roster,
+        read: impl Fn(usize, [f64; 2]) -> Option<Depth>,
+    ) -> Vec<Depth> {
         let mut depths = Vec::with_capacity(roster.len());
         for i in 0..roster.len() {
-            let own = roster.entry(i).model.clone();
             let s = &roster.fleet().states[i];
-            let depth = chart.index.depth_at([s.x_m, s.y_m]);
+            let at = [s.x_m, s.y_m];
+            let depth = read(i, at).unwrap_or_else(|| chart.index.depth_at(at));
             depths.push(depth);
-            let want = corrected_depth(&own, depth);
-            if want == roster.entry(i).corrected {
+            let entry = roster.entry(i);
+            let want = corrected_depth(&entry.model, depth);
+            if want == entry.corrected {
                 continue;
             }
+            let own = entry.model.clone();
             let model = match want {
                 None => own.clone(),
                 Some(h) => self.model(&own, h),
