@@ -81,6 +81,8 @@ struct Neighbours {
     /// Ship `i`'s candidates are `list[start[i]..start[i + 1]]`, in index order.
     start: Vec<usize>,
     list: Vec<usize>,
+    /// The ships with any candidate, in index order.
+    listed: Vec<usize>,
 }
 
 /// What [`Confined::before_step`] builds each tick, emptied and refilled.
@@ -281,14 +283,13 @@ impl Confined {
         depth: &[Option<f64>],
         forces: &mut [ExternalForce],
     ) {
-        let n = roster.len();
         let fleet = roster.fleet();
         let hulls = &self.scratch.hulls;
         let hull_list = &self.hull_list;
         let hull_of = |i: usize| &hull_list[hulls[i].expect("takes part")].1;
         let motion = |i: usize| ShipMotion::from(&fleet.states[i]);
         let nb = &self.neighbours;
-        for i in 0..n {
+        for &i in &nb.listed {
             let candidates = &nb.list[nb.start[i]..nb.start[i + 1]];
             let own_state = &fleet.states[i];
             let mut near = candidates.iter().copied().filter(|&j| {
@@ -424,9 +425,13 @@ impl Confined {
         let nb = &mut self.neighbours;
         nb.start.clear();
         nb.list.clear();
+        nb.listed.clear();
         let mut pairs = found.iter().peekable();
         for i in 0..n {
             nb.start.push(nb.list.len());
+            if pairs.peek().is_some_and(|&&(a, _)| a == i) {
+                nb.listed.push(i);
+            }
             while let Some(&&(a, j)) = pairs.peek() {
                 if a != i {
                     break;

@@ -1,0 +1,84 @@
+//! What a chart costs a session tick beyond the open sea, as paired differences (issue 21:
+//! "the physics bench with a chart present stays within 10 % of today's ns per
+//! ship-step").
+//!
+//! The fourth case, ships in pairs abeam on the channel chart, is the interaction's own
+//! cost: every ship has a neighbour in range there.
+//!
+//! A criterion run measures each case after the other, and on a shared machine the
+//! background moves by more than the chart costs (`session.rs`'s open sea has ranged over
+//! 26–42 ms in one day). This bench interleaves them instead: each round builds the open
+//! sea, the chart and the channel chart of `fleets` afresh and ticks each 20 times, and the
+//! difference each round between a chart's median tick and the open sea's is one sample.
+//! It prints the median of those differences over the rounds, per ship, and as a share of
+//! the physics per ship-tick (two RK4 steps; pass the single-step figure of `wheelhouse
+//! bench physics` as `PHYSICS_NS`, default 291 ns, kvlcc2 on this machine in session 11).
+//!
+//! `cargo bench -p wheelhouse --bench chart_cost` (`ROUNDS`, default 20). A benchmark, not
+//! a test: it asserts nothing and says what it measured.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+mod fleets;
+use fleets::{session, Layout, SHIPS};
+
+/// Ticks measured per session, from its third (every ship stepped).
+const TICKS: usize = 20;
+
+fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; any other argument (a filter) is not for us.
+    let rounds: usize = env_or("ROUNDS", 20);
+    let physics_ns: f64 = env_or("PHYSICS_NS", 291.0);
+    // The last case is not the cost of looking but of the interaction itself: every
+    // ship has one neighbour in range (`Layout::Pairs`).
+    let cases = [
+        ("open sea", None, Layout::Grid),
+        ("chart, no banks", Some(false), Layout::Grid),
+        ("channel chart", Some(true), Layout::Grid),
+        ("channel, pairs", Some(true), Layout::Pairs),
+    ];
+    let mut ticks: Vec<Vec<f64>> = vec![Vec::new(); cases.len()];
+    for _ in 0..rounds {
+        for (k, &(_, chart, layout)) in cases.iter().enumerate() {
+            let mut s = session(chart, layout);
+            let mut round = Vec::with_capacity(TICKS);
+            for _ in 0..TICKS {
+                let start = Instant::now();
+                black_box(s.advance(0, false));
+                round.push(start.elapsed().as_secs_f64() * 1e3);
+            }
+            ticks[k].push(median(round));
+        }
+    }
+    println!("chart cost, {SHIPS} ships, {rounds} rounds of {TICKS} ticks (median tick per round)");
+    for (k, &(name, _, _)) in cases.iter().enumerate() {
+        let diffs: Vec<f64> = ticks[k].iter().zip(&ticks[0]).map(|(a, b)| a - b).collect();
+        let (lo, hi) = diffs
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &d| {
+                (l.min(d), h.max(d))
+            });
+        let d = median(diffs);
+        let per_ship_ns = d * 1e6 / SHIPS as f64;
+        println!(
+            "{name:>16}: tick {:6.2} ms; over the open sea {d:+.2} ms (rounds {lo:+.2} to {hi:+.2}), \
+             {per_ship_ns:+.0} ns a ship, {:+.1} % of the physics ({:.0} ns a ship-tick)",
+            median(ticks[k].clone()),
+            100.0 * per_ship_ns / (2.0 * physics_ns),
+            2.0 * physics_ns
+        );
+    }
+}
