@@ -33,7 +33,9 @@
 //!   [`scenario`]: training scenarios laid over the configuration; `shard`: which
 //!   configured ships this process of a scaled-out session owns (`--shard K/N`).
 //! - [`cli`]: the command line.
-//! - `wall_time`: the one home of "Unix time now", what records carry beside sim time.
+//! - `wall_time`: the one home of "Unix time now", what records carry beside sim time;
+//!   `stages`: the time each stage of a frame's way takes, for `bench server
+//!   --profile-stages`.
 
 /// The pure physics, a crate of its own (`server/physics`) so that it cannot depend on
 /// any transport.
@@ -54,6 +56,7 @@ pub mod scenario;
 pub mod server;
 pub mod ships;
 pub mod sim;
+mod stages;
 pub mod zenoh_io;
 
 mod foxglove_live;

@@ -105,6 +105,7 @@ fn server_bench_keys_and_consistency() {
         "2",
         "--warmup",
         "0.5",
+        "--profile-stages",
         "--json",
     ]);
     for k in [
@@ -165,6 +166,26 @@ fn server_bench_keys_and_consistency() {
     assert!(num(&v, "startup_ms") > 0.0);
     assert_eq!(num(&v, "subscriber_ships_seen"), ships, "{v}");
     assert!(num(&v, "subscriber_ready_s") > 0.0, "{v}");
+    // --profile-stages: every stage had work in the window, and the rest is finite.
+    let stages = &v["stages_us_per_ship_tick"];
+    for k in [
+        "physics",
+        "contacts",
+        "snapshot",
+        "serialise",
+        "zenoh",
+        "mcap",
+    ] {
+        let us = stages[k].as_f64().unwrap_or(-1.0);
+        assert!(us >= 0.0, "stage {k}: {v}");
+    }
+    for k in ["physics", "snapshot", "serialise", "zenoh", "mcap"] {
+        assert!(
+            stages[k].as_f64().unwrap() > 0.0,
+            "stage {k} did no work: {v}"
+        );
+    }
+    assert!(stages["other"].as_f64().is_some_and(f64::is_finite), "{v}");
 }
 
 #[test]

@@ -30,6 +30,7 @@ use super::sink::RecorderSink;
 use super::status::{RecorderState, SharedStatus};
 use super::RecorderSettings;
 use crate::sim::frame::{FrameSink, TickFrame};
+use crate::stages::{self, Stage};
 
 /// Frames the recorder may fall behind by before the loop's offers are refused.
 pub const FRAME_QUEUE: usize = 32;
@@ -160,7 +161,11 @@ fn run(
         match queue.recv_timeout(poll) {
             Ok(frame) => {
                 if let Some(rec) = recording.as_mut() {
-                    match rec.write_frame(&frame) {
+                    let start = Instant::now();
+                    let serialised = frame.encode_states();
+                    let written = rec.write_frame(&frame);
+                    stages::add(Stage::Mcap, start.elapsed().saturating_sub(serialised));
+                    match written {
                         Ok(()) => status.update(|s| {
                             s.messages_written = rec.messages_written();
                             s.bytes_written = rec.bytes_written();

@@ -5,9 +5,12 @@
 //! a sink must never block the loop.
 
 use std::sync::{Arc, OnceLock};
+use std::time::{Duration, Instant};
 
 use client_proto::{HelmRecord, SessionEvent, ShipEvent, ShipState};
 use wheelhouse_physics::EnvironmentSpec;
+
+use crate::stages::{self, Stage};
 
 /// Everything one tick produced, handed to every sink.
 #[derive(Debug, Clone, Default)]
@@ -50,16 +53,33 @@ impl TickFrame {
     /// Zenoh publisher each wrote all of them before (at 20 000 ships, 11 MB a tick).
     /// A frame's states must not change once a sink has it (the sinks get it as an `Arc`).
     pub fn state_json(&self, i: usize) -> &[u8] {
-        let encoded = self.states_json.0.get_or_init(|| {
+        let mut spent = Duration::ZERO;
+        let encoded = self.encoded(&mut spent);
+        let start = if i == 0 { 0 } else { encoded.ends[i - 1] };
+        &encoded.bytes[start..encoded.ends[i]]
+    }
+
+    /// Makes the states' JSON if no sink has yet, and returns the time this call spent
+    /// making it (zero if it was made already, or by another thread while this one
+    /// waited): a sink takes it out of its own stage (`crate::stages`).
+    pub fn encode_states(&self) -> Duration {
+        let mut spent = Duration::ZERO;
+        self.encoded(&mut spent);
+        spent
+    }
+
+    fn encoded(&self, spent: &mut Duration) -> &Encoded {
+        self.states_json.0.get_or_init(|| {
+            let start = Instant::now();
             let mut e = Encoded::take();
             for state in &self.states {
                 serde_json::to_writer(&mut e.bytes, state).expect("states serialise");
                 e.ends.push(e.bytes.len());
             }
+            *spent = start.elapsed();
+            stages::add(Stage::Serialise, *spent);
             e
-        });
-        let start = if i == 0 { 0 } else { encoded.ends[i - 1] };
-        &encoded.bytes[start..encoded.ends[i]]
+        })
     }
 }
 

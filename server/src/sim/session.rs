@@ -30,6 +30,7 @@
 //! - `cluster`: clock changes scheduled across the processes of one session.
 
 use std::sync::Arc;
+use std::time::Instant;
 
 use client_proto::{
     CreateShip, HelmAck, HelmOrder, ManoeuvreSpec, ManoeuvreStatus, OrderSource, PlaceShip,
@@ -81,6 +82,7 @@ use crate::physics::{self, EnvironmentSpec, ShipModel};
 use crate::ships::ShipRegistry;
 use crate::sim::frame::TickFrame;
 use crate::sim::request::messages::Request;
+use crate::stages::{self, Stage};
 
 /// The author of what the session does by itself (configuration, scenario, replay), and
 /// of everything when no tokens are configured: the open principal's name.
@@ -537,7 +539,9 @@ impl Session {
         }
         self.roster.applied();
         if self.inbox.started() {
+            let contacts = Instant::now();
             self.waters.before_step(&mut self.roster);
+            let physics = Instant::now();
             stepping::step(
                 at.tick,
                 &mut self.roster,
@@ -547,6 +551,8 @@ impl Session {
                 self.threads,
                 &mut self.outbox,
             );
+            let after = Instant::now();
+            stages::add(Stage::Physics, after - physics);
             self.waters.after_step(
                 at.tick,
                 self.clock().sim_time_s(),
@@ -554,10 +560,13 @@ impl Session {
                 &self.plane,
                 &mut self.outbox,
             );
+            stages::add(Stage::Contacts, (physics - contacts) + after.elapsed());
         }
         self.roster.tick_done();
         self.inbox.produced(at.tick);
-        self.emit(at.tick, wall_time_unix_ms, last)
+        stages::time(Stage::Snapshot, || {
+            self.emit(at.tick, wall_time_unix_ms, last)
+        })
     }
 
     /// The frame of tick `tick`: every ship's state and what the outbox holds.

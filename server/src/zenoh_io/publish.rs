@@ -92,7 +92,11 @@ impl Publishing {
                         // Frames already waiting: the states come first, and presence
                         // gets one ship this frame (it still comes online).
                         self.behind = !frames.is_empty();
-                        self.publish(&frame).await
+                        let start = std::time::Instant::now();
+                        let serialised = frame.encode_states();
+                        self.publish(&frame).await;
+                        let spent = start.elapsed().saturating_sub(serialised);
+                        crate::stages::add(crate::stages::Stage::Zenoh, spent);
                     }
                     None => break,
                 },

@@ -92,6 +92,11 @@ pub struct RunOptions {
     /// session's 5 nm; 0 turns the CPA/TCPA table off), to measure what it costs.
     #[arg(long, value_name = "NM")]
     pub cpa_range_nm: Option<f64>,
+    /// Also report the time of each stage of a frame's way (physics, contacts, snapshot,
+    /// serialise, zenoh, mcap) per ship and tick over the window, as
+    /// `stages_us_per_ship_tick`, and what of the CPU no stage holds as `other`.
+    #[arg(long)]
+    pub profile_stages: bool,
 }
 
 /// The figures of one server run; the field names are the JSON keys.
@@ -153,6 +158,11 @@ pub struct ServerFigures {
     /// The recording: total bytes and states (ships × frames written).
     pub mcap_bytes: u64,
     pub states_recorded: u64,
+    /// With `--profile-stages`: each stage's time over the window per ship and tick, µs,
+    /// and `other`, the process's CPU per ship and tick less their sum (see
+    /// `crate::stages` for what the figures hold).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stages_us_per_ship_tick: Option<std::collections::BTreeMap<&'static str, f64>>,
 }
 
 pub fn run(args: ServerArgs) -> anyhow::Result<()> {
@@ -518,6 +528,7 @@ async fn measure(
         let s0 = stats.snapshot();
         let h0 = stats.lateness().snapshot();
         let busy0 = stats.busy_ns();
+        let stages0 = crate::stages::busy_ns();
         let f0 = frames_written(http).await?;
         let r0 = sub.next().await?;
         let sub_cpu0 = sub.cpu_seconds()?;
@@ -537,12 +548,25 @@ async fn measure(
         let s1 = stats.snapshot();
         let h = stats.lateness().snapshot().since(&h0);
         let busy = stats.busy_ns() - busy0;
+        let stages1 = crate::stages::busy_ns();
         let f1 = frames_written(http).await?;
         let r1 = sub.next().await?;
         drop(sub);
         let ticks_run = s1.tick - s0.tick;
         let ms = |d: Duration| r3(d.as_secs_f64() * 1e3);
         let cpu = cpu1 - cpu0;
+        let ship_ticks = (ticks_run.max(1) as f64) * ships as f64;
+        let stages = options.profile_stages.then(|| {
+            let mut shown = std::collections::BTreeMap::new();
+            let mut staged = 0.0;
+            for (k, stage) in crate::stages::Stage::ALL.iter().enumerate() {
+                let us = (stages1[k] - stages0[k]) as f64 / 1e3 / ship_ticks;
+                staged += us;
+                shown.insert(stage.name(), r3(us));
+            }
+            shown.insert("other", r3(cpu * 1e6 / ship_ticks - staged));
+            shown
+        });
         let recorded_per_s = (f1 - f0) as f64 * ships as f64 / wall;
         let received_per_s = (r1.received - r0.received) as f64 / (r1.t_s - r0.t_s);
         anyhow::Ok(ServerFigures {
@@ -584,6 +608,7 @@ async fn measure(
             zenoh_frames_refused: refused(&s1, "zenoh") - refused(&s0, "zenoh"),
             mcap_bytes: 0,
             states_recorded: 0,
+            stages_us_per_ship_tick: stages,
         })
     }
     .await;

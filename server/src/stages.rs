@@ -1,0 +1,116 @@
+//! Where the server's time goes, stage by stage of a frame's way (issue 22: `wheelhouse
+//! bench server --profile-stages`).
+//!
+//! Each stage adds the time its work took, on the thread that did it, to one counter of
+//! the process: the fleet step (`physics`), the contacts and the forces of confined water
+//! (`contacts`), the frame's copy of every ship's state (`snapshot`), the states' JSON
+//! (`serialise`, made once a frame by whichever sink asks first), the Zenoh publication
+//! (`zenoh`) and the MCAP recording with its compression (`mcap`). Process-wide counters
+//! rather than a handle passed around, because the stages live in modules that otherwise
+//! share nothing (the session, the recorder thread, the Zenoh task), and a profile is of
+//! the process.
+//!
+//! What a figure means: the wall time between the stage's start and end. On a thread that
+//! does nothing else meanwhile (the tick loop, the recorder thread) that is its CPU time,
+//! plus any time the kernel gave its core to another thread; the Zenoh publisher is a task
+//! of the runtime, and its figure also holds the time it waited at its own `await`s. So on
+//! a busy machine every figure is an upper bound. A sink that finds the states' JSON
+//! already being made by the other waits for it, and that wait is counted in its own
+//! stage. The stages do not add up to the process's CPU: the HTTP and Zenoh runtimes'
+//! other work, the subscriber's delivery, presence and the allocator's returns are not in
+//! any stage.
+//!
+//! The cost: two readings of the clock per stage and frame, whoever reads the counters.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+/// A stage of a frame's way through the server.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    Physics,
+    Contacts,
+    Snapshot,
+    Serialise,
+    Zenoh,
+    Mcap,
+}
+
+impl Stage {
+    pub const ALL: [Stage; 6] = [
+        Stage::Physics,
+        Stage::Contacts,
+        Stage::Snapshot,
+        Stage::Serialise,
+        Stage::Zenoh,
+        Stage::Mcap,
+    ];
+
+    /// The stage's name in `bench server`'s output.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stage::Physics => "physics",
+            Stage::Contacts => "contacts",
+            Stage::Snapshot => "snapshot",
+            Stage::Serialise => "serialise",
+            Stage::Zenoh => "zenoh",
+            Stage::Mcap => "mcap",
+        }
+    }
+}
+
+static BUSY_NS: [AtomicU64; Stage::ALL.len()] = [const { AtomicU64::new(0) }; Stage::ALL.len()];
+
+/// Adds `spent` to `stage`.
+pub fn add(stage: Stage, spent: Duration) {
+    let ns = u64::try_from(spent.as_nanos()).unwrap_or(u64::MAX);
+    BUSY_NS[stage as usize].fetch_add(ns, Ordering::Relaxed);
+}
+
+/// Runs `work` as part of `stage`.
+pub fn time<R>(stage: Stage, work: impl FnOnce() -> R) -> R {
+    let start = Instant::now();
+    let result = work();
+    add(stage, start.elapsed());
+    result
+}
+
+/// Every stage's time so far, in nanoseconds, in [`Stage::ALL`]'s order.
+pub fn busy_ns() -> [u64; Stage::ALL.len()] {
+    std::array::from_fn(|k| BUSY_NS[k].load(Ordering::Relaxed))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_timed_stage_adds_at_least_its_time_to_its_own_counter_only() {
+        let before = busy_ns();
+        time(Stage::Snapshot, || {
+            std::thread::sleep(Duration::from_millis(5))
+        });
+        add(Stage::Mcap, Duration::from_nanos(7));
+        let after = busy_ns();
+        let grew = |s: Stage| after[s as usize] - before[s as usize];
+        assert!(
+            grew(Stage::Snapshot) >= 5_000_000,
+            "{}",
+            grew(Stage::Snapshot)
+        );
+        assert!(grew(Stage::Mcap) >= 7);
+        // The names are distinct and in the order of ALL.
+        let names: Vec<_> = Stage::ALL.iter().map(|s| s.name()).collect();
+        assert_eq!(
+            names,
+            [
+                "physics",
+                "contacts",
+                "snapshot",
+                "serialise",
+                "zenoh",
+                "mcap"
+            ]
+        );
+    }
+}
