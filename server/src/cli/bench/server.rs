@@ -163,6 +163,12 @@ pub struct ServerFigures {
     /// `crate::stages` for what the figures hold).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub stages_us_per_ship_tick: Option<std::collections::BTreeMap<&'static str, f64>>,
+    /// With `--profile-stages`: each thread's CPU over the window per ship and tick, µs,
+    /// by thread name (the kernel's 15 characters, numbered threads of one pool summed
+    /// under the name without their number): CPU time, not wall time, so it holds on a
+    /// busy machine where the stages' figures are upper bounds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub threads_us_per_ship_tick: Option<std::collections::BTreeMap<String, f64>>,
 }
 
 pub fn run(args: ServerArgs) -> anyhow::Result<()> {
@@ -529,6 +535,11 @@ async fn measure(
         let h0 = stats.lateness().snapshot();
         let busy0 = stats.busy_ns();
         let stages0 = crate::stages::busy_ns();
+        let threads0 = if options.profile_stages {
+            super::measure::thread_cpu_seconds()?
+        } else {
+            Default::default()
+        };
         let f0 = frames_written(http).await?;
         let r0 = sub.next().await?;
         let sub_cpu0 = sub.cpu_seconds()?;
@@ -549,6 +560,11 @@ async fn measure(
         let h = stats.lateness().snapshot().since(&h0);
         let busy = stats.busy_ns() - busy0;
         let stages1 = crate::stages::busy_ns();
+        let threads1 = if options.profile_stages {
+            super::measure::thread_cpu_seconds()?
+        } else {
+            Default::default()
+        };
         let f1 = frames_written(http).await?;
         let r1 = sub.next().await?;
         drop(sub);
@@ -566,6 +582,21 @@ async fn measure(
             }
             shown.insert("other", r3(cpu * 1e6 / ship_ticks - staged));
             shown
+        });
+        let threads = options.profile_stages.then(|| {
+            let mut by_name = std::collections::BTreeMap::<String, f64>::new();
+            for (tid, (name, end)) in &threads1 {
+                let start = threads0.get(tid).map_or(0.0, |(_, s)| *s);
+                let pool = name
+                    .trim_end_matches(|c: char| c.is_ascii_digit())
+                    .to_owned();
+                *by_name.entry(pool).or_default() += end - start;
+            }
+            by_name
+                .into_iter()
+                .filter(|(_, s)| *s > 0.0)
+                .map(|(name, s)| (name, r3(s * 1e6 / ship_ticks)))
+                .collect()
         });
         let recorded_per_s = (f1 - f0) as f64 * ships as f64 / wall;
         let received_per_s = (r1.received - r0.received) as f64 / (r1.t_s - r0.t_s);
@@ -609,6 +640,7 @@ async fn measure(
             mcap_bytes: 0,
             states_recorded: 0,
             stages_us_per_ship_tick: stages,
+            threads_us_per_ship_tick: threads,
         })
     }
     .await;
