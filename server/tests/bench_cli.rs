@@ -186,6 +186,14 @@ fn server_bench_keys_and_consistency() {
         );
     }
     assert!(stages["other"].as_f64().is_some_and(f64::is_finite), "{v}");
+    // And the threads' CPU, by name: some thread worked, each figure positive.
+    let threads = v["threads_us_per_ship_tick"]
+        .as_object()
+        .expect("threads figures");
+    assert!(!threads.is_empty(), "{v}");
+    for (name, us) in threads {
+        assert!(us.as_f64().is_some_and(|us| us > 0.0), "thread {name}: {v}");
+    }
 }
 
 #[test]
