@@ -66,7 +66,8 @@ pub(super) struct Confined {
 /// Each ship's candidates from the last sweep, and what they were listed for.
 #[derive(Debug, Default)]
 struct Neighbours {
-    /// False before the first sweep, and after the chart or the switches changed.
+    /// False before the first sweep, after a new chart, and after a tick when neither
+    /// effect acted (the list is not kept up then).
     valid: bool,
     /// The roster's generation at the sweep.
     generation: u64,
