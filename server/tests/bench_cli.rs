@@ -251,6 +251,10 @@ fn bad_arguments_are_clear_errors() {
         ),
         (vec!["bench", "server", "--ships", "5", "--hz", "7"], "--hz"),
         (
+            vec!["bench", "server", "--ships", "5", "--compression", "gzip"],
+            "--compression",
+        ),
+        (
             vec!["bench", "server", "--ships", "5", "--seconds=-1"],
             "--seconds",
         ),

@@ -97,6 +97,10 @@ pub struct RunOptions {
     /// `stages_us_per_ship_tick`, and what of the CPU no stage holds as `other`.
     #[arg(long)]
     pub profile_stages: bool,
+    /// The recording's compression, the server's `[recording] compression` (zstd, lz4
+    /// or none), to measure what each costs.
+    #[arg(long, value_name = "C", default_value = "zstd")]
+    pub compression: String,
 }
 
 /// The figures of one server run; the field names are the JSON keys.
@@ -215,6 +219,12 @@ pub fn check_options(run: &RunOptions) -> anyhow::Result<()> {
     ShipRegistry::builtin()
         .resolve(&run.ship)
         .map_err(|e| anyhow::anyhow!("--ship: {e}"))?;
+    if !["zstd", "lz4", "none"].contains(&run.compression.as_str()) {
+        bail!(
+            "--compression: {:?} is not zstd, lz4 or none",
+            run.compression
+        );
+    }
     Ok(())
 }
 
@@ -491,6 +501,7 @@ async fn measure(
     let endpoint = format!("tcp/127.0.0.1:{}", free_port()?);
     let mut config = config(ships, hz, &options.ship, &endpoint, dir)?;
     config.zenoh.per_ship_state_keys = options.per_ship_state_keys;
+    config.recording.compression = options.compression.clone();
     if let Some(nm) = options.cpa_range_nm {
         config.session.contacts.cpa_range_m = nm * 1852.0;
     }
