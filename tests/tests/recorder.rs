@@ -39,6 +39,7 @@ fn settings(dir: &Path, per_ship_channel_limit: usize) -> RecorderSettings {
         enabled: true,
         dir: dir.to_owned(),
         compression: "zstd".into(),
+        compression_level: 1,
         chunk_size_bytes: 8 * 1024,
         flush_interval_s: 1.0,
         per_ship_channel_limit,
@@ -523,6 +524,25 @@ fn every_compression_reads_back() {
     let mut settings = settings(&dir, 3);
     settings.compression = "gzip".into();
     assert!(Recording::create(&dir.join("x.mcap"), &settings, &info()).is_err());
+    // zstd's levels are 1 to 22, and a refusal names the key.
+    settings.compression = "zstd".into();
+    for level in [0, 23] {
+        settings.compression_level = level;
+        let Err(e) = Recording::create(&dir.join("x.mcap"), &settings, &info()) else {
+            panic!("level {level} was taken");
+        };
+        assert!(format!("{e:#}").contains("compression_level"), "{e:#}");
+    }
+    // Another level reads back as well as the default.
+    settings.compression_level = 19;
+    let path = dir.join("x19.mcap");
+    let script = script();
+    let mut recording = Recording::create(&path, &settings, &info()).unwrap();
+    for frame in frames(&script) {
+        recording.write_frame(&frame).unwrap();
+    }
+    recording.finish().unwrap();
+    check_complete_recording(&std::fs::read(&path).unwrap(), &script);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -66,6 +66,10 @@ pub struct RecorderSettings {
     pub dir: PathBuf,
     /// `zstd`, `lz4` or `none`.
     pub compression: String,
+    /// zstd's level, 1 (fastest) to 22 (smallest); not used by lz4 or none. 1, measured
+    /// at 20 000 ships: a fifth less of the recorder thread's CPU than zstd's usual 3,
+    /// and 10 % fewer bytes a state (docs/performance.md, session 13).
+    pub compression_level: u32,
     pub chunk_size_bytes: u64,
     /// Chunks are closed at least this often, bounding what a crash can lose.
     pub flush_interval_s: f64,
@@ -89,6 +93,7 @@ impl Default for RecorderSettings {
             enabled: true,
             dir: PathBuf::from("recordings"),
             compression: "zstd".into(),
+            compression_level: 1,
             chunk_size_bytes: 1 << 20,
             flush_interval_s: 1.0,
             per_ship_channel_limit: 1000,

@@ -567,8 +567,15 @@ fn write_options(settings: &RecorderSettings, version: &str) -> anyhow::Result<W
         "none" | "" => None,
         other => bail!("unknown recording compression {other:?}: use zstd, lz4 or none"),
     };
+    let level = settings.compression_level;
+    let zstd = matches!(compression, Some(Compression::Zstd));
+    if zstd && !(1..=22).contains(&level) {
+        bail!("recording compression_level {level}: zstd's levels are 1 to 22");
+    }
     Ok(WriteOptions::new()
         .compression(compression)
+        // lz4 keeps its default (0); the level is zstd's.
+        .compression_level(if zstd { level } else { 0 })
         .chunk_size(Some(settings.chunk_size_bytes.max(1)))
         .emit_message_indexes(settings.message_indexes)
         // Single-threaded zstd is faster on small machines and spawns no worker threads.
