@@ -570,6 +570,36 @@ fn turn_kvlcc2(chart: Option<f64>, ticks: usize) -> (Vec<f64>, Session) {
     (headings, s)
 }
 
+/// The depth the grounding check read is reused by the next tick's shallow-water model
+/// when the ship has not moved (`Contacts::depth_read_at`), but never across a new chart:
+/// a ship at rest, whose position keeps its bits, takes the new chart's depth at once.
+#[test]
+fn a_ship_at_rest_takes_a_new_charts_depth_at_the_next_tick() {
+    let mut s = session();
+    s.set_chart_by(depth_chart(&s, 90.0), "test");
+    s.create(CreateShip {
+        id: Some("v".into()),
+        model: "kvlcc2".into(),
+        speed_mps: Some(0.0),
+        rps: Some(0.0),
+        ..Default::default()
+    })
+    .unwrap();
+    let at = |s: &Session| {
+        let st = &s.roster.fleet().states[s.roster.index_of("v").unwrap()];
+        [st.x_m.to_bits(), st.y_m.to_bits()]
+    };
+    s.advance(0, false);
+    s.advance(0, false);
+    let still = at(&s);
+    s.set_chart_by(depth_chart(&s, 30.0), "test");
+    s.advance(0, false);
+    // At rest: the position read before the new chart is the one the tick starts from.
+    assert_eq!(at(&s), still);
+    let i = s.roster.index_of("v").unwrap();
+    assert_eq!(s.roster.entry(i).corrected, Some(30.0));
+}
+
 #[test]
 fn the_charted_depth_acts_on_the_forces_and_deep_water_moves_no_bit() {
     let ticks = 1200; // 120 s at the default 10 Hz
