@@ -21,6 +21,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 mod fleets;
+mod islands;
 use fleets::{session, Layout, SHIPS};
 
 /// Ticks measured per session, from its third (every ship stepped).

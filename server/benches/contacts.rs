@@ -15,6 +15,8 @@ use wheelhouse::ships::ShipRegistry;
 use wheelhouse::sim::contacts::{ContactSettings, Contacts, Ships};
 use wheelhouse::sim::geo::SessionPlane;
 
+mod islands;
+
 const SHIPS: usize = 20_000;
 
 /// A square grid of ships `spacing_m` apart, headings and speeds varied.
@@ -96,26 +98,7 @@ fn contacts(c: &mut Criterion) {
     );
     // A chart of 400 small islands between the ships and one depth area over all.
     let plane = SessionPlane::new(35.4, 139.8);
-    let mut features = vec![format!(
-        r#"{{"type":"Feature","properties":{{"kind":"depth_area","depth_m":40}},"geometry":{{"type":"Polygon","coordinates":[[[139.0,34.6],[140.6,34.6],[140.6,36.2],[139.0,36.2],[139.0,34.6]]]}}}}"#
-    )];
-    for i in 0..20 {
-        for j in 0..20 {
-            let (lat, lon) = plane.to_geodetic(
-                i as f64 * 7000.0 - 70_000.0 + 500.0,
-                j as f64 * 7000.0 - 70_000.0 + 500.0,
-            );
-            let d = 0.001;
-            features.push(format!(
-                r#"{{"type":"Feature","properties":{{"kind":"land"}},"geometry":{{"type":"Polygon","coordinates":[[[{a},{b}],[{c},{b}],[{c},{e}],[{a},{e}],[{a},{b}]]]}}}}"#,
-                a = lon, b = lat, c = lon + d, e = lat + d
-            ));
-        }
-    }
-    let text = format!(
-        r#"{{"type":"FeatureCollection","features":[{}]}}"#,
-        features.join(",")
-    );
+    let text = islands::chart_text(&plane, false);
     let chart = Chart::parse(&text, &plane).unwrap();
     run(
         c,

@@ -28,6 +28,7 @@ use std::time::{Duration, Instant};
 use criterion::{criterion_group, criterion_main, Criterion};
 
 mod fleets;
+mod islands;
 use fleets::{session, Layout};
 
 /// The oldest session (in ticks after its first two) a measured tick may come from.

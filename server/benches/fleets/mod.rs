@@ -1,7 +1,7 @@
 //! The fleets and charts the session benches tick (`session.rs`, `chart_cost.rs`): 20 000
 //! kvlcc2 on the open sea, on a chart of open water (a 40 m depth area over everything and
 //! 400 small islands between the ships) and on the same chart with a bank line (a channel
-//! chart: the bank effect and the ship–ship interaction act).
+//! chart: the bank effect and the ship–ship interaction act), the chart from `islands`.
 
 use std::sync::Arc;
 
@@ -27,40 +27,6 @@ pub enum Layout {
     Pairs,
 }
 
-/// The chart: a depth area over everything, islands between the ships, and `bank` lines.
-pub fn chart_text(plane: &SessionPlane, bank: bool) -> String {
-    let mut features = vec![
-        r#"{"type":"Feature","properties":{"kind":"depth_area","depth_m":40},"geometry":{"type":"Polygon","coordinates":[[[139.0,34.6],[140.6,34.6],[140.6,36.2],[139.0,36.2],[139.0,34.6]]]}}"#
-            .to_owned(),
-    ];
-    for i in 0..20 {
-        for j in 0..20 {
-            let (lat, lon) = plane.to_geodetic(
-                i as f64 * 7000.0 - 70_000.0 + 500.0,
-                j as f64 * 7000.0 - 70_000.0 + 500.0,
-            );
-            let d = 0.001;
-            features.push(format!(
-                r#"{{"type":"Feature","properties":{{"kind":"land"}},"geometry":{{"type":"Polygon","coordinates":[[[{a},{b}],[{c},{b}],[{c},{e}],[{a},{e}],[{a},{b}]]]}}}}"#,
-                a = lon,
-                b = lat,
-                c = lon + d,
-                e = lat + d
-            ));
-        }
-    }
-    if bank {
-        features.push(
-            r#"{"type":"Feature","properties":{"kind":"bank"},"geometry":{"type":"LineString","coordinates":[[139.05,34.65],[139.05,36.15]]}}"#
-                .to_owned(),
-        );
-    }
-    format!(
-        r#"{{"type":"FeatureCollection","features":[{}]}}"#,
-        features.join(",")
-    )
-}
-
 /// A session of 20 000 kvlcc2 laid out as `layout`, on `chart` (if any), already past its
 /// first tick (every ship stepped).
 pub fn session(chart: Option<bool>, layout: Layout) -> Session {
@@ -76,7 +42,9 @@ pub fn session(chart: Option<bool>, layout: Layout) -> Session {
     let mut s = Session::new(&settings, Arc::new(ShipRegistry::builtin())).unwrap();
     let plane = SessionPlane::new(settings.origin_lat_deg, settings.origin_lon_deg);
     if let Some(bank) = chart {
-        let chart = s.parse_chart(&chart_text(&plane, bank)).unwrap();
+        let chart = s
+            .parse_chart(&crate::islands::chart_text(&plane, bank))
+            .unwrap();
         s.set_chart_by(Arc::new(chart), "bench");
     }
     let place = |i: usize| -> (f64, f64, f64, f64) {
