@@ -11,7 +11,7 @@ use anyhow::{bail, Context};
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 
 /// Clock ticks per second of `/proc/*/stat` (USER_HZ: 100 on every Linux port in use).
-const USER_HZ: f64 = 100.0;
+pub(super) const USER_HZ: f64 = 100.0;
 
 /// User plus system CPU time this process has used, in seconds.
 pub fn cpu_seconds() -> anyhow::Result<f64> {
@@ -36,37 +36,6 @@ pub fn cpu_seconds_of(pid: &str) -> anyhow::Result<f64> {
             .parse::<f64>()?)
     };
     Ok((ticks(11)? + ticks(12)?) / USER_HZ)
-}
-
-/// CPU seconds of each thread of this process so far, by thread id, with its name: the
-/// `/proc/self/task/*/stat` lines. A thread that ended is not in it.
-pub fn thread_cpu_seconds() -> anyhow::Result<std::collections::BTreeMap<u32, (String, f64)>> {
-    let mut threads = std::collections::BTreeMap::new();
-    for entry in std::fs::read_dir("/proc/self/task").context("/proc/self/task")? {
-        let entry = entry?;
-        let Some(tid) = entry
-            .file_name()
-            .to_str()
-            .and_then(|t| t.parse::<u32>().ok())
-        else {
-            continue;
-        };
-        let path = entry.path().join("stat");
-        // A thread may end between the listing and the read.
-        let Ok(stat) = std::fs::read_to_string(&path) else {
-            continue;
-        };
-        let (Some(open), Some(close)) = (stat.find('('), stat.rfind(')')) else {
-            continue;
-        };
-        let name = stat[open + 1..close].to_owned();
-        let fields: Vec<&str> = stat[close + 1..].split_whitespace().collect();
-        let ticks = |i: usize| fields.get(i).and_then(|f| f.parse::<f64>().ok());
-        if let (Some(user), Some(system)) = (ticks(11), ticks(12)) {
-            threads.insert(tid, (name, (user + system) / USER_HZ));
-        }
-    }
-    Ok(threads)
 }
 
 /// A `/proc/self/status` memory line (`VmRSS`, `VmHWM`), in MiB.

@@ -4,13 +4,15 @@
 //! [`server`] (a real server with N ships, recording and publishing, watched by a Zenoh
 //! subscriber in another process), [`latency`] (helm order to published state),
 //! [`startup`] (process start to serving) and [`growth`] (CPU per tick against the fleet
-//! size, as an SVG). [`subscriber`] is the hidden subcommand the server bench spawns.
+//! size, as an SVG). [`subscriber`] is the hidden subcommand the server bench spawns;
+//! `profile` is the server bench's `--profile-stages`.
 //! With `--json` each prints one JSON object whose keys are a public contract.
 
 pub mod growth;
 pub mod latency;
 pub mod measure;
 pub mod physics;
+mod profile;
 pub mod server;
 pub mod startup;
 pub mod subscriber;

@@ -545,12 +545,10 @@ async fn measure(
         let s0 = stats.snapshot();
         let h0 = stats.lateness().snapshot();
         let busy0 = stats.busy_ns();
-        let stages0 = crate::stages::busy_ns();
-        let threads0 = if options.profile_stages {
-            super::measure::thread_cpu_seconds()?
-        } else {
-            Default::default()
-        };
+        let profile = options
+            .profile_stages
+            .then(super::profile::Profile::start)
+            .transpose()?;
         let f0 = frames_written(http).await?;
         let r0 = sub.next().await?;
         let sub_cpu0 = sub.cpu_seconds()?;
@@ -570,45 +568,14 @@ async fn measure(
         let s1 = stats.snapshot();
         let h = stats.lateness().snapshot().since(&h0);
         let busy = stats.busy_ns() - busy0;
-        let stages1 = crate::stages::busy_ns();
-        let threads1 = if options.profile_stages {
-            super::measure::thread_cpu_seconds()?
-        } else {
-            Default::default()
-        };
+        let ticks_run = s1.tick - s0.tick;
+        let cpu = cpu1 - cpu0;
+        let ship_ticks = (ticks_run.max(1) as f64) * ships as f64;
+        let profiled = profile.map(|p| p.since(cpu, ship_ticks)).transpose()?;
         let f1 = frames_written(http).await?;
         let r1 = sub.next().await?;
         drop(sub);
-        let ticks_run = s1.tick - s0.tick;
         let ms = |d: Duration| r3(d.as_secs_f64() * 1e3);
-        let cpu = cpu1 - cpu0;
-        let ship_ticks = (ticks_run.max(1) as f64) * ships as f64;
-        let stages = options.profile_stages.then(|| {
-            let mut shown = std::collections::BTreeMap::new();
-            let mut staged = 0.0;
-            for (k, stage) in crate::stages::Stage::ALL.iter().enumerate() {
-                let us = (stages1[k] - stages0[k]) as f64 / 1e3 / ship_ticks;
-                staged += us;
-                shown.insert(stage.name(), r3(us));
-            }
-            shown.insert("other", r3(cpu * 1e6 / ship_ticks - staged));
-            shown
-        });
-        let threads = options.profile_stages.then(|| {
-            let mut by_name = std::collections::BTreeMap::<String, f64>::new();
-            for (tid, (name, end)) in &threads1 {
-                let start = threads0.get(tid).map_or(0.0, |(_, s)| *s);
-                let pool = name
-                    .trim_end_matches(|c: char| c.is_ascii_digit())
-                    .to_owned();
-                *by_name.entry(pool).or_default() += end - start;
-            }
-            by_name
-                .into_iter()
-                .filter(|(_, s)| *s > 0.0)
-                .map(|(name, s)| (name, r3(s * 1e6 / ship_ticks)))
-                .collect()
-        });
         let recorded_per_s = (f1 - f0) as f64 * ships as f64 / wall;
         let received_per_s = (r1.received - r0.received) as f64 / (r1.t_s - r0.t_s);
         anyhow::Ok(ServerFigures {
@@ -644,14 +611,14 @@ async fn measure(
             subscriber_ships_seen: r1.distinct,
             ticks_late_before_window: s0.late_ticks,
             cpu_ms_per_tick: r3(cpu * 1e3 / ticks_run.max(1) as f64),
-            cpu_us_per_ship_tick: r3(cpu * 1e6 / (ticks_run.max(1) as f64 * ships as f64)),
+            cpu_us_per_ship_tick: r3(cpu * 1e6 / ship_ticks),
             tick_busy_ms_mean: r3(busy as f64 / 1e6 / ticks_run.max(1) as f64),
             recorder_frames_refused: refused(&s1, "recorder") - refused(&s0, "recorder"),
             zenoh_frames_refused: refused(&s1, "zenoh") - refused(&s0, "zenoh"),
             mcap_bytes: 0,
             states_recorded: 0,
-            stages_us_per_ship_tick: stages,
-            threads_us_per_ship_tick: threads,
+            stages_us_per_ship_tick: profiled.as_ref().map(|p| p.stages.clone()),
+            threads_us_per_ship_tick: profiled.map(|p| p.threads),
         })
     }
     .await;
