@@ -253,9 +253,7 @@ impl Confined {
         let mut heading = None;
         let mut near = Banks::default();
         for &(a, b) in chart.index.bank_segments() {
-            let q = closest_point([s.x_m, s.y_m], a, b);
-            let (dn, de) = (q[0] - s.x_m, q[1] - s.y_m);
-            let d = libm::sqrt(dn * dn + de * de);
+            let ([dn, de], d) = offset_to_segment([s.x_m, s.y_m], a, b);
             if d >= reach {
                 continue;
             }
@@ -337,11 +335,7 @@ impl Confined {
                 .index
                 .bank_segments()
                 .iter()
-                .map(|&(a, b)| {
-                    let q = closest_point(p, a, b);
-                    let (dn, de) = (q[0] - p[0], q[1] - p[1]);
-                    libm::sqrt(dn * dn + de * de)
-                })
+                .map(|&(a, b)| offset_to_segment(p, a, b).1)
                 .fold(f64::INFINITY, f64::min)
         }));
         let listed_to_m = reach_m + MARGIN_M;
@@ -485,6 +479,14 @@ pub(super) fn clear(roster: &mut Roster) {
     if external.iter().any(|f| !f.is_zero()) {
         external.fill(ExternalForce::ZERO);
     }
+}
+
+/// From `p` to the nearest point of segment `a`–`b`: the offset (north, east) and its
+/// length.
+fn offset_to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> ([f64; 2], f64) {
+    let q = closest_point(p, a, b);
+    let (dn, de) = (q[0] - p[0], q[1] - p[1]);
+    ([dn, de], libm::sqrt(dn * dn + de * de))
 }
 
 /// The point of segment `a`–`b` nearest `p`.
