@@ -51,6 +51,27 @@ pub(super) struct Cells {
     clear: Vec<u16>,
 }
 
+/// One caller's last cell of the grid and what the grid holds for it (see
+/// [`Cells::sound`]): a ship stays in a cell for many ticks, so a fleet's lookups read
+/// their own memo, in fleet order, instead of the grid at random.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sounding {
+    /// The cell's index in the grid; `u32::MAX`: none yet.
+    cell: u32,
+    answer: u16,
+    clear: u16,
+}
+
+impl Default for Sounding {
+    fn default() -> Self {
+        Sounding {
+            cell: u32::MAX,
+            answer: NEAR,
+            clear: 0,
+        }
+    }
+}
+
 impl Cells {
     /// The grid over the chart's land and depth-area edges: each cell no edge comes near
     /// answered by `exact` at its centre, and each cell's clearance from land (cells no
@@ -174,15 +195,38 @@ impl Cells {
     /// Whether every point within `radius_m` of `p` is certainly off land, from `p`'s
     /// cell alone; `false` means "ask further", not "on land".
     pub fn clear_around(&self, p: Xy, radius_m: f64) -> bool {
+        radius_m <= self.sound(p, &mut Sounding::default()).1
+    }
+
+    /// What the grid says at `p`: the depth, if the cell knows it without the exact test,
+    /// and a distance within which every point is certainly off land (negative when
+    /// none is certain). `memo` is the caller's last cell: a lookup in the same cell
+    /// reuses its answer without reading the grid, and a lookup elsewhere refills it.
+    pub fn sound(&self, p: Xy, memo: &mut Sounding) -> (Option<Depth>, f64) {
         if self.cells.is_empty() {
-            return true;
+            return (Some(Depth::Unknown), f64::INFINITY);
         }
-        let (i, j) = (
-            libm::floor((p[0] - self.n0) * self.per_m),
-            libm::floor((p[1] - self.e0) * self.per_m),
-        );
+        let (i, j) = ((p[0] - self.n0) * self.per_m, (p[1] - self.e0) * self.per_m);
+        // In the grid (which a NaN is not), truncation is the floor.
+        if i >= 0.0 && j >= 0.0 && (i as usize) < self.rows && (j as usize) < self.cols {
+            let k = (i as usize * self.cols + j as usize) as u32;
+            if memo.cell != k {
+                *memo = Sounding {
+                    cell: k,
+                    answer: self.cells[k as usize],
+                    clear: self.clear[k as usize],
+                };
+            }
+            let depth = match memo.answer {
+                NEAR => None,
+                a => Some(self.answers[a as usize]),
+            };
+            return (depth, self.clear_m(memo.clear as f64));
+        }
+        *memo = Sounding::default();
+        let (i, j) = (libm::floor(i), libm::floor(j));
         if !(i.is_finite() && j.is_finite()) {
-            return false;
+            return (Some(Depth::Unknown), -1.0);
         }
         // Outside the grid (all water), the nearest grid cell c bounds the distance from
         // p's cell v to every cell w of the grid: per coordinate c lies between v and w,
@@ -193,9 +237,20 @@ impl Cells {
         );
         let outside = (i - ci).abs().max((j - cj).abs());
         let clear = (self.clear[ci as usize * self.cols + cj as usize] as f64).max(outside);
-        // The circle reaches at most ceil(radius / size) cells beyond p's own, wherever p
-        // is in it; a clearance of k says the cells fewer than k away are water.
-        libm::ceil(radius_m / self.size_m) < clear
+        (Some(Depth::Unknown), self.clear_m(clear))
+    }
+
+    /// The radius about any point of a cell whose clearance is `clear` cells within which
+    /// every point is certainly off land. A circle of radius r about a point reaches at
+    /// most ⌈r / size⌉ cells beyond the point's own, wherever the point is in it, and a
+    /// clearance of k says the cells fewer than k away are water: r ≤ (k − 1) size will
+    /// do, taken a billionth of a cell short so that no rounding of the product can
+    /// reach the k-th cell.
+    fn clear_m(&self, clear: f64) -> f64 {
+        if clear < 1.0 {
+            return -1.0;
+        }
+        (clear - 1.0 - 1e-9) * self.size_m
     }
 
     /// The cell of `p` (an answer's index or [`NEAR`]): `Err(())` outside the grid

@@ -9,7 +9,7 @@
 //! of it a coarse grid ([`Cells`]) answers for the cells no edge comes near, which is
 //! most of the sea, with the exact answer found once at load.
 
-use super::cells::Cells;
+use super::cells::{Cells, Sounding};
 use super::local::{LocalChart, LocalPolygon, Xy};
 
 /// The depth at a point, as the chart has it.
@@ -193,6 +193,16 @@ impl ChartIndex {
         self.cells.clear_around(p, radius_m)
     }
 
+    /// The charted depth at `p` and a distance within which every point is certainly
+    /// off land (negative when the grid is not sure of any), with `memo` the caller's
+    /// last lookup: what the contacts ask of every ship at every tick. The depth is
+    /// [`Self::depth_at`]'s, and a hull that fits in the circle is off land, as
+    /// [`Self::clear_around`] would say.
+    pub fn sound(&self, p: Xy, memo: &mut Sounding) -> (Depth, f64) {
+        let (depth, clear_m) = self.cells.sound(p, memo);
+        (depth.unwrap_or_else(|| self.exact_depth_at(p)), clear_m)
+    }
+
     /// [`Self::on_land`] by the ray test alone.
     fn exact_on_land(&self, p: Xy) -> bool {
         let mut land = false;
@@ -350,6 +360,60 @@ mod tests {
             }
         }
         assert!(inside > 1000, "{inside}");
+    }
+
+    #[test]
+    fn a_ship_s_sounding_memo_gives_the_grid_s_answers() {
+        // A ship's path across an island, a shallow patch's edge and out of the grid, a
+        // few metres a lookup (several lookups a cell, so the memo is reused): each
+        // lookup gives the depth the index gives without a memo, and a land clearance
+        // that the grid's own test agrees with and that holds no land.
+        let chart = LocalChart {
+            land: vec![square(0.0, 0.0, 400.0, None)],
+            depth_areas: vec![
+                square(-3_000.0, -3_000.0, 6_000.0, Some(25.0)),
+                square(1_000.0, -500.0, 300.0, Some(8.0)),
+            ],
+            banks: vec![],
+        };
+        let index = ChartIndex::build(&chart);
+        let mut memo = Sounding::default();
+        let (mut reused, mut clear, mut charted) = (0, 0, 0);
+        let (mut land, mut shallow) = (0, 0);
+        for k in 0..8_000 {
+            // East along 200 m north across the island, then south at 1 150 m east
+            // across the shallow patch and out of the grid.
+            let t = (k % 4_000) as f64 * 1.3;
+            let p = if k < 4_000 {
+                [-4_000.0 + t, 200.0]
+            } else {
+                [1_150.0, 1_000.0 - t]
+            };
+            let before = memo;
+            let (depth, clear_m) = index.sound(p, &mut memo);
+            reused += (before == memo && before != Sounding::default()) as usize;
+            assert_eq!(depth, index.depth_at(p), "{p:?}");
+            assert_eq!(index.sound(p, &mut Sounding::default()), (depth, clear_m));
+            if clear_m >= 0.0 {
+                clear += 1;
+                assert!(index.clear_around(p, clear_m), "{p:?} {clear_m}");
+                for a in 0..16 {
+                    let (s, c) = libm::sincos(a as f64 * std::f64::consts::FRAC_PI_8);
+                    let rim = [p[0] + clear_m * c, p[1] + clear_m * s];
+                    assert!(!index.exact_on_land(rim), "{p:?} {rim:?}");
+                }
+            }
+            charted += matches!(depth, Depth::Charted(_)) as usize;
+            land += (depth == Depth::Land) as usize;
+            shallow += (depth == Depth::Charted(8.0)) as usize;
+        }
+        // About 6 400 lookups fall in the grid (25 m cells), most of them in the cell of
+        // the last; most of the path is clear of land and charted, and it crosses the
+        // island (land) and the shallow patch.
+        assert!(reused > 5_000, "{reused}");
+        assert!(clear > 5_000, "{clear}");
+        assert!(charted > 5_000, "{charted}");
+        assert!(land > 200 && shallow > 200, "{land} {shallow}");
     }
 
     #[test]

@@ -21,6 +21,7 @@ mod model;
 
 use std::sync::Arc;
 
+pub use cells::Sounding;
 pub use index::{ChartIndex, Depth};
 pub use model::{ChartDoc, ChartError, Feature, FeatureKind, Geometry};
 

@@ -21,11 +21,29 @@ const MPS_PER_KNOT: f64 = 1852.0 / 3600.0;
 /// non-dimensional mass is m' = m / (½ ρ L² T), so ∇ = m' · ½ L² T.
 pub fn block_coefficient(model: &ShipModel) -> f64 {
     let p = &model.spec.particulars;
-    let volume = match &model.spec.hydro {
+    displacement_m3(model) / (p.length_m * p.beam_m * p.draught_m)
+}
+
+/// The displaced volume ∇, m³ (see [`block_coefficient`]).
+fn displacement_m3(model: &ShipModel) -> f64 {
+    let p = &model.spec.particulars;
+    match &model.spec.hydro {
         Family::MmgStandard(c) => c.displacement_m3,
         Family::Paper(c) => c.m * 0.5 * p.length_m * p.length_m * p.draught_m,
-    };
-    volume / (p.length_m * p.beam_m * p.draught_m)
+    }
+}
+
+/// Whether the squat C_B V_k² / 100 at speed² `speed2` is certainly less than `room_m`
+/// (the depth less the draught), by products alone: C_B V_k² / 100 < room ⟺
+/// ∇ v² < room · 100 (1852 / 3600)² L B T, all of it positive. A billionth either side
+/// covers the roundings of both forms, so `true` means the exact clearance is not
+/// below zero either; `false` means "work it out".
+fn squat_certainly_within(model: &ShipModel, speed2: f64, room_m: f64) -> bool {
+    let p = &model.spec.particulars;
+    let knot2_100 = 100.0 * MPS_PER_KNOT * MPS_PER_KNOT;
+    room_m > 0.0
+        && displacement_m3(model) * speed2 * (1.0 + 1e-9)
+            < room_m * knot2_100 * p.length_m * p.beam_m * p.draught_m * (1.0 - 1e-9)
 }
 
 /// Barrass's open-water maximum squat, metres, at speed `speed_mps` through the water.
@@ -49,7 +67,15 @@ pub struct Grounding {
     on_land: bool,
 }
 
-pub fn check(chart: &Chart, model: &ShipModel, s: &ShipState, depth: Depth) -> Option<Grounding> {
+/// Whether ship `s` of `model` grounds, with `depth` the charted depth under it and
+/// `land_clear_m` a distance about it within which the chart is certainly off land
+/// ([`crate::chart::ChartIndex::sound`]).
+pub fn check(
+    chart: &Chart,
+    model: &ShipModel,
+    s: &ShipState,
+    (depth, land_clear_m): (Depth, f64),
+) -> Option<Grounding> {
     // Every ship, every tick: no square root or division that the common case (afloat,
     // far from land) can do without.
     let speed2 = s.u_mps * s.u_mps + s.v_mps * s.v_mps;
@@ -69,6 +95,8 @@ pub fn check(chart: &Chart, model: &ShipModel, s: &ShipState, depth: Depth) -> O
                 ..base()
             })
         }
+        // Most ships have water to spare: no quotient for them.
+        Depth::Charted(d) if squat_certainly_within(model, speed2, d - p.draught_m) => {}
         Depth::Charted(d) => {
             // Barrass's squat from the speed squared (C_B V_k² / 100).
             let squat = block_coefficient(model) * (speed2 / (MPS_PER_KNOT * MPS_PER_KNOT)) / 100.0;
@@ -83,13 +111,10 @@ pub fn check(chart: &Chart, model: &ShipModel, s: &ShipState, depth: Depth) -> O
         }
         Depth::Unknown => {}
     }
-    // Far from land (most of the fleet) one lookup says so: the hull fits in the circle
-    // of radius (L + B) / 2 about its centre (at least its half-diagonal), with no sine
-    // or cosine of the heading.
-    if chart
-        .index
-        .clear_around([s.x_m, s.y_m], 0.5 * (p.length_m + p.beam_m))
-    {
+    // Far from land (most of the fleet) the depth's lookup said so: the hull fits in the
+    // circle of radius (L + B) / 2 about its centre (at least its half-diagonal), with no
+    // sine or cosine of the heading.
+    if 0.5 * (p.length_m + p.beam_m) <= land_clear_m {
         return None;
     }
     let corners = outline(s.x_m, s.y_m, s.psi_rad, p.length_m, p.beam_m);
@@ -134,5 +159,51 @@ impl Grounding {
                 "ukc_m": self.ukc_m,
             }),
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ships::ShipRegistry;
+
+    /// The quick test never passes a ship whose exact clearance is below zero, and passes
+    /// most of those with water to spare; near the boundary (within a few units in the
+    /// last place) it leaves the answer to the exact form.
+    #[test]
+    fn the_squat_s_quick_test_is_never_wrong() {
+        let registry = ShipRegistry::builtin();
+        let (mut passed, mut afloat) = (0, 0);
+        for id in ["kvlcc2", "esso-osaka", "kvlcc2-l7", "esso-osaka-3m"] {
+            let model = registry.get(id).unwrap();
+            let t = model.spec.particulars.draught_m;
+            for k in 0..4_000 {
+                let speed = k as f64 * 0.0031;
+                let speed2 = speed * speed;
+                let squat =
+                    block_coefficient(&model) * (speed2 / (MPS_PER_KNOT * MPS_PER_KNOT)) / 100.0;
+                // Depths about the grounding one: the draught plus the squat, a little
+                // either side, and some with room.
+                for depth in [
+                    t + squat,
+                    t + squat * (1.0 + 1e-15),
+                    t + squat * (1.0 - 1e-15),
+                    t + squat + 1e-9,
+                    t + squat * 0.5,
+                    t + squat * 2.0 + 0.01,
+                    t + 10.0,
+                ] {
+                    let ukc = depth - t - squat;
+                    let quick = squat_certainly_within(&model, speed2, depth - t);
+                    assert!(!(quick && ukc < 0.0), "{id} {speed} {depth}");
+                    // A centimetre to spare is always enough.
+                    assert!(quick || ukc < 0.01, "{id} {speed} {depth}");
+                    afloat += (ukc >= 0.0) as usize;
+                    passed += quick as usize;
+                }
+            }
+        }
+        // (Of seven depths a speed, five are afloat and two have room.)
+        assert!(passed * 5 > afloat * 2 - 50, "{passed} of {afloat}");
     }
 }

@@ -25,7 +25,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use client_proto::{ShipEvent, ShipEventKind};
 use serde::{Deserialize, Serialize};
 
-use crate::chart::{Chart, Depth};
+use crate::chart::{Chart, Depth, Sounding};
 use crate::physics::{ShipModel, ShipState};
 
 pub use cpa::{Cpa, CpaEntry, CpaTable, TableView};
@@ -129,6 +129,9 @@ pub struct Contacts {
     /// at (its bits): the next tick's shallow-water models start from the same positions
     /// unless a ship was placed, so `under_keel` reads it here instead of again.
     depths: Vec<Option<([u64; 2], Depth)>>,
+    /// Each fleet index's last cell of the chart's grid (a cache of the grid, whichever
+    /// ship is at the index; emptied with a new chart).
+    soundings: Vec<Sounding>,
 }
 
 impl Contacts {
@@ -146,6 +149,11 @@ impl Contacts {
     /// Whether ship `id` is held aground.
     pub fn is_aground(&self, id: &str) -> bool {
         self.aground.contains_key(id)
+    }
+
+    /// Whether any ship is held aground.
+    pub fn any_aground(&self) -> bool {
+        !self.aground.is_empty()
     }
 
     /// Releases a ship the instructor re-placed; `true` if it was aground.
@@ -167,6 +175,7 @@ impl Contacts {
     /// A new chart: the depths read on the old one are forgotten.
     pub fn chart_changed(&mut self) {
         self.depths.clear();
+        self.soundings.clear();
     }
 
     /// Forgets a ship that left the session.
@@ -204,18 +213,25 @@ impl Contacts {
                 }
             }
         }
-        self.depths.clear();
+        match chart {
+            None => self.depths.clear(),
+            Some(_) => {
+                // Every entry is written below: no need to clear them first.
+                self.depths.resize(ships.ids.len(), None);
+                self.soundings.resize(ships.ids.len(), Sounding::default());
+            }
+        }
         if let Some(chart) = chart {
-            self.depths.resize(ships.ids.len(), None);
             for (i, id) in ships.ids.iter().enumerate() {
                 // (The map is empty in most sessions: no hash of the id then.)
                 if ships.skip[i] || (!self.aground.is_empty() && self.aground.contains_key(*id)) {
+                    self.depths[i] = None;
                     continue;
                 }
                 let s = &mut ships.states[i];
-                let depth = chart.index.depth_at([s.x_m, s.y_m]);
-                self.depths[i] = Some(([s.x_m.to_bits(), s.y_m.to_bits()], depth));
-                if let Some(g) = grounding::check(chart, &ships.models[i], s, depth) {
+                let sounded = chart.index.sound([s.x_m, s.y_m], &mut self.soundings[i]);
+                self.depths[i] = Some(([s.x_m.to_bits(), s.y_m.to_bits()], sounded.0));
+                if let Some(g) = grounding::check(chart, &ships.models[i], s, sounded) {
                     events.push(g.event(id, tick, sim_time_s));
                     self.aground.insert(
                         (*id).to_owned(),
