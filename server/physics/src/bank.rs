@@ -85,17 +85,18 @@ pub fn influence_distance_m(ship: &BankShip, depth_m: Option<f64>) -> f64 {
 /// in doubt (any non-finite input).
 pub fn beyond_reach(ship: &BankShip, clear_m: f64, depth_m: Option<f64>) -> bool {
     let kb = INFLUENCE_BEAMS * ship.beam_m;
-    // The distance's excess over K B, in K B: what F_nh may reach.
-    let spare = (clear_m - 0.001) / kb - 1.0;
-    if !(spare >= 0.0 && spare.is_finite() && ship.u_mps.is_finite()) {
+    // The distance's excess over K B: K B F_nh may reach it. (Products only: this runs
+    // for every ship near a channel at every tick.)
+    let excess = clear_m - 0.001 - kb;
+    if !(excess >= 0.0 && excess.is_finite() && kb.is_finite() && ship.u_mps.is_finite()) {
         return false;
     }
     match depth_m {
-        // F_nh = |u|/√(g h) < spare, squared.
+        // K B F_nh = K B |u|/√(g h) < excess, squared.
         Some(h) if h.is_finite() && h > 0.0 => {
-            1.0001 * ship.u_mps * ship.u_mps < spare * spare * GRAVITY * h
+            1.0001 * ship.u_mps * ship.u_mps * kb * kb < excess * excess * GRAVITY * h
         }
-        _ => spare > 0.0,
+        _ => excess > 0.0,
     }
 }
 

@@ -89,15 +89,17 @@ impl Waters {
         // Who takes part matters only where the forces act (a chart with banks).
         let acts = (switches.bank_effect || switches.ship_interaction)
             && !chart.index.bank_segments().is_empty();
+        // (No ship's id is read unless some ship is aground.)
+        let any_aground = self.contacts.any_aground();
         let takes_part: Vec<bool> = (0..roster.len())
             .filter(|_| acts)
             .map(|i| {
-                let e = roster.entry(i);
-                !e.fresh && !roster.fleet().frozen[i] && !self.contacts.is_aground(&e.id)
+                let aground = any_aground && self.contacts.is_aground(&roster.entry(i).id);
+                !(roster.is_fresh(i) || roster.fleet().frozen[i] || aground)
             })
             .collect();
         self.confined
-            .before_step(chart, switches, roster, &takes_part, &depths);
+            .before_step(chart, switches, roster, &takes_part, depths);
     }
 
     /// The latest CPA/TCPA table.

@@ -57,6 +57,11 @@ pub(super) struct Confined {
     /// (kept alive in the list).
     hulls: HashMap<usize, usize>,
     hull_list: Vec<(Arc<ShipModel>, SlenderHull)>,
+    /// Each ship's place in `hull_list` by fleet index (its own model's hull), and the
+    /// roster's generation it was found for: the same ship stays at an index until a ship
+    /// is added or removed, so the roster's entries are read only then.
+    ship_hulls: Vec<usize>,
+    ship_hulls_for: Option<u64>,
     /// A tick's working lists, kept so that their memory is reused tick after tick.
     scratch: Scratch,
     /// The last sweep's candidates.
@@ -89,9 +94,6 @@ struct Neighbours {
 /// What [`Confined::before_step`] builds each tick, emptied and refilled.
 #[derive(Debug, Default)]
 struct Scratch {
-    depth: Vec<Option<f64>>,
-    /// Each ship's place in `hull_list`, if it takes part.
-    hulls: Vec<Option<usize>>,
     /// The ships by cell, kept from tick to tick (see the module comment).
     order: Vec<((i64, i64), usize)>,
     /// Which ships `order` already holds, while it is refilled.
@@ -130,14 +132,8 @@ impl Confined {
             self.neighbours.valid = false;
             return;
         }
-        let mut depth = std::mem::take(&mut self.scratch.depth);
-        depth.clear();
-        depth.extend(depths.iter().map(|d| match *d {
-            Depth::Charted(h) => Some(h),
-            Depth::Land | Depth::Unknown => None,
-        }));
         let mut forces = std::mem::take(&mut roster.fleet_mut().external);
-        forces.clear();
+        // Every ship's force is written below: no need to clear them first.
         forces.resize(n, ExternalForce::ZERO);
         let reach_m = self.prepare(roster, part);
         let fleet = roster.fleet();
@@ -150,49 +146,56 @@ impl Confined {
             self.sweep(chart, fleet, &eligible, reach_m, roster.generation());
             self.scratch.eligible = eligible;
         }
-        if banks {
-            for i in (0..n).filter(|&i| part[i]) {
-                if !(self.scratch.eligible[i] && self.clear_of_banks(roster, i, depth[i])) {
-                    forces[i] = self.bank(chart, roster, i, depth[i]);
-                }
-            }
+        for (i, force) in forces.iter_mut().enumerate() {
+            let depth = charted(depths[i]);
+            *force = if banks
+                && part[i]
+                && !(self.scratch.eligible[i] && self.clear_of_banks(roster, i, depth))
+            {
+                self.bank(chart, roster, i, depth)
+            } else {
+                ExternalForce::ZERO
+            };
         }
         if ships {
-            self.ships(roster, reach_m, &depth, &mut forces);
+            self.ships(roster, reach_m, depths, &mut forces);
         }
         roster.fleet_mut().external = forces;
-        self.scratch.depth = depth;
     }
 
-    /// Each ship's hull (`scratch.hulls`) and whether it takes part with a finite position
+    /// Each ship's hull (`ship_hulls`) and whether it takes part with a finite position
     /// (`scratch.eligible`); returns the widest range, north or east, of any pair.
     fn prepare(&mut self, roster: &Roster, part: &[bool]) -> f64 {
         let n = roster.len();
         let fleet = roster.fleet();
-        let mut longest: f64 = 1.0;
-        let mut hulls = std::mem::take(&mut self.scratch.hulls);
-        hulls.clear();
-        // Ships of one model are usually listed together: the last model's hull is kept
-        // at hand rather than looked up again.
-        let mut last: Option<(*const ShipModel, usize)> = None;
-        for (i, &takes_part) in part.iter().enumerate().take(n) {
-            hulls.push(takes_part.then(|| {
+        if self.ship_hulls_for != Some(roster.generation()) || self.ship_hulls.len() != n {
+            // Ships of one model are usually listed together: the last model's hull is
+            // kept at hand rather than looked up again.
+            let mut last: Option<(*const ShipModel, usize)> = None;
+            let mut ship_hulls = std::mem::take(&mut self.ship_hulls);
+            ship_hulls.clear();
+            for i in 0..n {
                 let own = &roster.entry(i).model;
                 let k = match last {
                     Some((model, k)) if std::ptr::eq(model, Arc::as_ptr(own)) => k,
                     _ => self.hull(own),
                 };
                 last = Some((Arc::as_ptr(own), k));
-                longest = longest.max(own.spec.particulars.length_m);
-                k
-            }));
+                ship_hulls.push(k);
+            }
+            self.ship_hulls = ship_hulls;
+            self.ship_hulls_for = Some(roster.generation());
         }
-        self.scratch.hulls = hulls;
+        let mut longest: f64 = 1.0;
         let eligible = &mut self.scratch.eligible;
         eligible.clear();
-        eligible.extend((0..n).map(|i| {
-            part[i] && fleet.states[i].x_m.is_finite() && fleet.states[i].y_m.is_finite()
-        }));
+        for ((&takes_part, s), &k) in part.iter().zip(&fleet.states).zip(&self.ship_hulls) {
+            if takes_part {
+                let own = &self.hull_list[k].0;
+                longest = longest.max(own.spec.particulars.length_m);
+            }
+            eligible.push(takes_part && s.x_m.is_finite() && s.y_m.is_finite());
+        }
         // No pair farther apart than this in north or east is in range (the widest of
         // `physics::interaction`'s ranges for two of the longest ships): such pairs are
         // passed over here, as `interaction_force` would return zero for them.
@@ -204,7 +207,7 @@ impl Confined {
     /// its influence distance (`physics::bank::beyond_reach`). Then [`Confined::bank`]
     /// would find no bank within reach and give zero.
     fn clear_of_banks(&self, roster: &Roster, i: usize, depth: Option<f64>) -> bool {
-        let p = &roster.entry(i).model.spec.particulars;
+        let p = &self.own_model(i).spec.particulars;
         let s = &roster.fleet().states[i];
         let [x, y] = self.neighbours.at[i];
         // A move of d north and east at most is at most √2 d < 1.5 d.
@@ -217,6 +220,11 @@ impl Confined {
             u_mps: s.u_mps,
         };
         crate::physics::bank::beyond_reach(&ship, clear_m, depth)
+    }
+
+    /// Ship `i`'s own model (as [`Confined::prepare`] found it this tick).
+    fn own_model(&self, i: usize) -> &ShipModel {
+        &self.hull_list[self.ship_hulls[i]].0
     }
 
     /// A new chart: the neighbour list is swept again.
@@ -239,8 +247,7 @@ impl Confined {
 
     /// The bank force on ship `i`.
     fn bank(&self, chart: &Chart, roster: &Roster, i: usize, depth: Option<f64>) -> ExternalForce {
-        let model = &roster.entry(i).model;
-        let p = &model.spec.particulars;
+        let p = &self.own_model(i).spec.particulars;
         let s = &roster.fleet().states[i];
         let ship = BankShip {
             length_m: p.length_m,
@@ -279,13 +286,13 @@ impl Confined {
         &mut self,
         roster: &Roster,
         reach_m: f64,
-        depth: &[Option<f64>],
+        depths: &[Depth],
         forces: &mut [ExternalForce],
     ) {
         let fleet = roster.fleet();
-        let hulls = &self.scratch.hulls;
+        let hulls = &self.ship_hulls;
         let hull_list = &self.hull_list;
-        let hull_of = |i: usize| &hull_list[hulls[i].expect("takes part")].1;
+        let hull_of = |i: usize| &hull_list[hulls[i]].1;
         let motion = |i: usize| ShipMotion::from(&fleet.states[i]);
         let nb = &self.neighbours;
         for &i in &nb.listed {
@@ -299,10 +306,14 @@ impl Confined {
                 continue;
             };
             let (own, own_hull) = (motion(i), hull_of(i));
-            let rho = roster.entry(i).model.spec.particulars.water_density_kgpm3;
+            let rho = hull_list[self.ship_hulls[i]]
+                .0
+                .spec
+                .particulars
+                .water_density_kgpm3;
             let mut total = forces[i];
             for j in std::iter::once(first).chain(near) {
-                let h = match (depth[i], depth[j]) {
+                let h = match (charted(depths[i]), charted(depths[j])) {
                     (Some(a), Some(b)) => Some(a.min(b)),
                     (a, b) => a.or(b),
                 };
@@ -462,14 +473,21 @@ impl Neighbours {
         {
             return false;
         }
-        let mut moved: f64 = 0.0;
-        for (i, s) in fleet.states.iter().enumerate() {
-            if eligible[i] {
-                let [x, y] = self.at[i];
-                moved = moved.max((s.x_m - x).abs()).max((s.y_m - y).abs());
-            }
-        }
-        2.0 * moved < MARGIN_M
+        let half = 0.5 * MARGIN_M;
+        !fleet
+            .states
+            .iter()
+            .zip(&self.at)
+            .zip(eligible)
+            .any(|((s, &[x, y]), &e)| e && !((s.x_m - x).abs() < half && (s.y_m - y).abs() < half))
+    }
+}
+
+/// A charted depth's metres; `None` off every depth area (or on land).
+fn charted(depth: Depth) -> Option<f64> {
+    match depth {
+        Depth::Charted(h) => Some(h),
+        Depth::Land | Depth::Unknown => None,
     }
 }
 

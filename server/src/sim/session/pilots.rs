@@ -145,7 +145,7 @@ impl Pilots {
         self.steering
             .keys()
             .filter_map(|id| roster.index_of(id))
-            .filter(|&i| !roster.entry(i).fresh && !roster.fleet().frozen[i])
+            .filter(|&i| !roster.is_fresh(i) && !roster.fleet().frozen[i])
             .collect()
     }
 

@@ -33,8 +33,6 @@ pub(super) type Admitted = (String, physics::ShipState, Orders, ShipState);
 pub(super) struct ShipEntry {
     pub id: String,
     pub seq: u64,
-    /// Created since the last tick: shown unstepped in its first frame.
-    pub fresh: bool,
     pub orders: Orders,
     /// The ship's own model; the fleet's, at the same index, may be it corrected for
     /// shallow water (`under_keel`).
@@ -60,6 +58,10 @@ pub(super) struct Helm<'a> {
 pub(super) struct Roster {
     fleet: Fleet,
     ships: Vec<ShipEntry>,
+    /// By index, the ships created since the last tick: shown unstepped in their first
+    /// frame (apart from the entries, so that the passes over the fleet that ask only
+    /// this read a byte a ship).
+    fresh: Vec<bool>,
     /// Ship id to its index in `fleet` and `ships`.
     index: BTreeMap<String, usize>,
     /// The ships as they will be once the pending actions are applied.
@@ -250,9 +252,9 @@ impl Roster {
 
     /// Counts a tick for every ship: a fresh ship's first frame is its `seq` 0.
     pub fn tick_done(&mut self) {
-        for ship in &mut self.ships {
-            if ship.fresh {
-                ship.fresh = false;
+        for (ship, fresh) in self.ships.iter_mut().zip(&mut self.fresh) {
+            if *fresh {
+                *fresh = false;
             } else {
                 ship.seq += 1;
             }
@@ -274,10 +276,10 @@ impl Roster {
         self.generation += 1;
         let i = self.fleet.push(model.clone(), state, controls);
         self.index.insert(id.clone(), i);
+        self.fresh.push(true);
         self.ships.push(ShipEntry {
             id,
             seq: 0,
-            fresh: true,
             orders,
             model,
             corrected: None,
@@ -288,10 +290,11 @@ impl Roster {
     /// `None` if it is not there.
     pub fn remove(&mut self, id: &str) -> Option<bool> {
         let i = self.index.remove(id)?;
-        let was_published = !self.ships[i].fresh;
+        let was_published = !self.fresh[i];
         self.generation += 1;
         self.fleet.swap_remove(i);
         self.ships.swap_remove(i);
+        self.fresh.swap_remove(i);
         if let Some(moved) = self.ships.get(i) {
             self.index.insert(moved.id.clone(), i);
         }
@@ -319,6 +322,12 @@ impl Roster {
     /// Changes whenever a ship is added or removed (see the field).
     pub fn generation(&self) -> u64 {
         self.generation
+    }
+
+    /// Whether ship `i` was created since the last tick (shown unstepped in its first
+    /// frame, and not stepped in this tick).
+    pub fn is_fresh(&self, i: usize) -> bool {
+        self.fresh[i]
     }
 
     pub fn entry(&self, i: usize) -> &ShipEntry {
@@ -353,10 +362,10 @@ impl Roster {
     pub fn contact_view(&mut self) -> (Vec<&str>, Vec<bool>, &mut Fleet) {
         let ids = self.ships.iter().map(|s| s.id.as_str()).collect();
         let skip = self
-            .ships
+            .fresh
             .iter()
             .zip(&self.fleet.frozen)
-            .map(|(s, &frozen)| s.fresh || frozen)
+            .map(|(&fresh, &frozen)| fresh || frozen)
             .collect();
         (ids, skip, &mut self.fleet)
     }

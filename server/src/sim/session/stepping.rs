@@ -27,7 +27,7 @@ pub(super) fn step(
     outbox: &mut Outbox,
 ) {
     let piloted = pilots.piloted(roster);
-    let mut skip: Vec<bool> = (0..roster.len()).map(|i| roster.entry(i).fresh).collect();
+    let mut skip: Vec<bool> = (0..roster.len()).map(|i| roster.is_fresh(i)).collect();
     for &i in &piloted {
         skip[i] = true;
     }

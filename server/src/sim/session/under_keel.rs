@@ -35,12 +35,21 @@ use super::roster::Roster;
 /// The depth a ship's model is corrected for: `None` is deep water (its own model).
 pub(super) type Corrected = Option<f64>;
 
-/// The shallow-water models made so far, by ship model and depth.
+/// The shallow-water models made so far, by ship model and depth, and the depth each
+/// ship's model was last chosen for.
 #[derive(Debug, Default)]
 pub(super) struct UnderKeel {
     /// Keyed by the address of the ship's own model (kept alive in the value, so the
     /// address is never reused while the entry exists) and the depth's bits.
     models: HashMap<(usize, u64), (Arc<ShipModel>, Arc<ShipModel>)>,
+    /// The depth (its [`depth_key`]) each ship's model was chosen for at the last tick,
+    /// by fleet index, and the roster's generation then: while the same ship is at the
+    /// index (no ship added or removed) and the depth under it is the same, its model
+    /// stays, and the roster's entry is not read at all (most ships, most ticks).
+    chosen_for: Vec<u64>,
+    generation: Option<u64>,
+    /// The depths under the ships this tick, by fleet index (kept for its memory).
+    depths: Vec<Depth>,
 }
 
 /// Models kept before the cache is emptied: charts have tens of depth areas, not this.
@@ -50,6 +59,7 @@ impl UnderKeel {
     /// A new chart: its depths are not the old one's.
     pub fn chart_changed(&mut self) {
         self.models.clear();
+        self.generation = None;
     }
 
     /// Gives every ship of `roster` the model of the depth under it on `chart`, and
@@ -60,13 +70,25 @@ impl UnderKeel {
         chart: &Chart,
         roster: &mut Roster,
         read: impl Fn(usize, [f64; 2]) -> Option<Depth>,
-    ) -> Vec<Depth> {
-        let mut depths = Vec::with_capacity(roster.len());
-        for i in 0..roster.len() {
+    ) -> &[Depth] {
+        let n = roster.len();
+        if self.generation != Some(roster.generation()) || self.chosen_for.len() != n {
+            // Another ship may be at an index now: every model is chosen afresh.
+            self.chosen_for.clear();
+            self.chosen_for.resize(n, UNCHOSEN);
+            self.generation = Some(roster.generation());
+        }
+        self.depths.clear();
+        for i in 0..n {
             let s = &roster.fleet().states[i];
             let at = [s.x_m, s.y_m];
             let depth = read(i, at).unwrap_or_else(|| chart.index.depth_at(at));
-            depths.push(depth);
+            self.depths.push(depth);
+            let key = depth_key(depth);
+            if self.chosen_for[i] == key {
+                continue;
+            }
+            self.chosen_for[i] = key;
             let entry = roster.entry(i);
             let want = corrected_depth(&entry.model, depth);
             if want == entry.corrected {
@@ -80,7 +102,7 @@ impl UnderKeel {
             roster.fleet_mut().models[i] = model;
             roster.entry_mut(i).corrected = want;
         }
-        depths
+        &self.depths
     }
 
     /// `own` corrected for water `depth_m` deep, made once.
@@ -97,6 +119,19 @@ impl UnderKeel {
         let model = Arc::new(ShipModel::new(spec).expect("a corrected built model is valid"));
         self.models.insert(key, (own.clone(), model.clone()));
         model
+    }
+}
+
+/// No depth chosen for yet (a NaN's bits, which no [`depth_key`] gives).
+const UNCHOSEN: u64 = u64::MAX;
+
+/// `depth` as one number, the same for the same depth: a charted depth's bits (a finite
+/// depth, never NaN), land and unknown as two NaNs.
+fn depth_key(depth: Depth) -> u64 {
+    match depth {
+        Depth::Charted(h) => h.to_bits(),
+        Depth::Land => u64::MAX - 1,
+        Depth::Unknown => u64::MAX - 2,
     }
 }
 
