@@ -8,13 +8,16 @@
 //! A criterion run measures each case after the other, and on a shared machine the
 //! background moves by more than the chart costs (`session.rs`'s open sea has ranged over
 //! 26–42 ms in one day). This bench interleaves them instead: each round builds the open
-//! sea, the chart and the channel chart of `fleets` afresh and ticks each 20 times, and the
-//! difference each round between a chart's median tick and the open sea's is one sample.
+//! sea, the chart and the channel chart of `fleets` afresh and ticks them in turn, five
+//! ticks each after one untimed (which brings the session back into the caches), four
+//! times, and the difference each round between a chart's median tick and the open sea's
+//! is one sample.
 //! It prints the median of those differences over the rounds, per ship, and as a share of
 //! the physics per ship-tick (two RK4 steps; pass the single-step figure of `wheelhouse
 //! bench physics` as `PHYSICS_NS`, default 291 ns, kvlcc2 on this machine in session 11).
 //!
-//! `cargo bench -p wheelhouse --bench chart_cost` (`ROUNDS`, default 20). A benchmark, not
+//! `cargo bench -p wheelhouse --bench chart_cost` (`ROUNDS`, default 20; `ONLY=channel`, a part
+//! of a case's name, for that case and the open sea alone). A benchmark, not
 //! a test: it asserts nothing and says what it measured.
 
 use std::hint::black_box;
@@ -26,6 +29,8 @@ use fleets::{session, Layout, SHIPS};
 
 /// Ticks measured per session, from its third (every ship stepped).
 const TICKS: usize = 20;
+/// Ticks measured in a row, after one untimed.
+const BLOCK: usize = 5;
 
 fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
     std::env::var(name)
@@ -51,17 +56,39 @@ fn main() {
         ("channel chart", Some(true), Layout::Grid),
         ("channel, pairs", Some(true), Layout::Pairs),
     ];
+    // `ONLY=channel` (a part of a case's name) measures that case and the open sea alone,
+    // for a profile of one case.
+    let only = std::env::var("ONLY").unwrap_or_default();
+    let cases: Vec<_> = cases
+        .into_iter()
+        .enumerate()
+        .filter(|(k, (name, _, _))| *k == 0 || name.contains(only.as_str()))
+        .map(|(_, c)| c)
+        .collect();
     let mut ticks: Vec<Vec<f64>> = vec![Vec::new(); cases.len()];
     for _ in 0..rounds {
-        for (k, &(_, chart, layout)) in cases.iter().enumerate() {
-            let mut s = session(chart, layout);
-            let mut round = Vec::with_capacity(TICKS);
-            for _ in 0..TICKS {
-                let start = Instant::now();
-                black_box(s.advance(0, false));
-                round.push(start.elapsed().as_secs_f64() * 1e3);
+        let mut sessions: Vec<_> = cases
+            .iter()
+            .map(|&(_, chart, layout)| session(chart, layout))
+            .collect();
+        let mut round = vec![Vec::with_capacity(TICKS); cases.len()];
+        // In blocks of BLOCK ticks, each case in turn (the first one moving round), so
+        // that a change in the background lands on every case alike; each block starts
+        // with a tick untimed, which brings the session back into the caches the other
+        // cases took (one session's tick alone is what a tick loop runs).
+        for b in 0..TICKS / BLOCK {
+            for j in 0..cases.len() {
+                let k = (b + j) % cases.len();
+                black_box(sessions[k].advance(0, false));
+                for _ in 0..BLOCK {
+                    let start = Instant::now();
+                    black_box(sessions[k].advance(0, false));
+                    round[k].push(start.elapsed().as_secs_f64() * 1e3);
+                }
             }
-            ticks[k].push(median(round));
+        }
+        for (k, r) in round.into_iter().enumerate() {
+            ticks[k].push(median(r));
         }
     }
     println!("chart cost, {SHIPS} ships, {rounds} rounds of {TICKS} ticks (median tick per round)");
