@@ -52,7 +52,7 @@ pub(super) struct Cells {
 }
 
 /// One caller's last cell of the grid and what the grid holds for it (see
-/// [`Cells::sound`]): a ship stays in a cell for many ticks, so a fleet's lookups read
+/// [`ChartIndex::sound`](super::ChartIndex::sound)): a ship stays in a cell for many ticks, so a fleet's lookups read
 /// their own memo, in fleet order, instead of the grid at random.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sounding {
@@ -207,8 +207,10 @@ impl Cells {
             return (Some(Depth::Unknown), f64::INFINITY);
         }
         let (i, j) = ((p[0] - self.n0) * self.per_m, (p[1] - self.e0) * self.per_m);
-        // In the grid (which a NaN is not), truncation is the floor.
-        if i >= 0.0 && j >= 0.0 && (i as usize) < self.rows && (j as usize) < self.cols {
+        // In the grid (which a NaN is not), truncation is the floor; the bounds are
+        // compared as floats, which costs less than a saturating cast (every ship, every
+        // tick), and the grid's sides are small integers, exact as floats.
+        if i >= 0.0 && j >= 0.0 && i < self.rows as f64 && j < self.cols as f64 {
             let k = (i as usize * self.cols + j as usize) as u32;
             if memo.cell != k {
                 *memo = Sounding {
