@@ -97,14 +97,39 @@ fn separated(a: &[[f64; 2]; 4], b: &[[f64; 2]; 4]) -> bool {
     false
 }
 
+/// What the broad phase keeps from tick to tick: its sort order (ships change cells
+/// seldom, so last tick's order is nearly sorted already) and its working list.
+#[derive(Debug, Default)]
+pub struct BroadPhase {
+    /// (north cell, east cell, fleet index) of the ships tested, sorted.
+    order: Vec<(i64, i64, u32)>,
+    /// Which fleet indices `order` holds, while it is refilled.
+    listed: Vec<bool>,
+    candidates: Vec<u32>,
+}
+
+/// The neighbouring cells each cell is tested against (with its own): the forward half,
+/// so that each pair is met once.
+const FORWARD: [(i64, i64); 4] = [(0, 1), (1, -1), (1, 0), (1, 1)];
+
 /// Every overlapping pair, in (a, b) order.
+///
+/// The ships are sorted by cell (the key includes the index, so the order is the same
+/// whatever order they come in); cells are visited in that order, and each neighbour
+/// cell's run is found by a cursor that only moves forward (the neighbour of a later cell
+/// is a later cell), so the broad phase is one sort and a linear walk. Two ships whose
+/// centres are farther apart than half the sum of their lengths and beams (which bounds
+/// their half-diagonals) cannot overlap and are passed over before their outlines are
+/// drawn.
 pub fn overlapping(
     models: &[std::sync::Arc<ShipModel>],
     states: &[ShipState],
     skip: &[bool],
+    broad: &mut BroadPhase,
 ) -> Vec<Overlap> {
     let n = states.len();
     if n < 2 {
+        broad.order.clear();
         return Vec::new();
     }
     let mut cell_m = 1.0f64;
@@ -113,60 +138,102 @@ pub fn overlapping(
         cell_m = cell_m.max(p.length_m + p.beam_m);
     }
     let cell = |v: f64| libm::floor(v / cell_m) as i64;
-    let mut order: Vec<(i64, i64, u32)> = (0..n)
-        .filter(|&i| !skip[i] && states[i].x_m.is_finite() && states[i].y_m.is_finite())
-        .map(|i| (cell(states[i].x_m), cell(states[i].y_m), i as u32))
-        .collect();
+    let tested = |i: usize| !skip[i] && states[i].x_m.is_finite() && states[i].y_m.is_finite();
+    let key = |i: usize| (cell(states[i].x_m), cell(states[i].y_m), i as u32);
+    // Last tick's order first (the ships still tested, with their new cells), then the
+    // rest.
+    let mut order = std::mem::take(&mut broad.order);
+    let listed = &mut broad.listed;
+    listed.clear();
+    listed.resize(n, false);
+    order.retain_mut(|o| {
+        let i = o.2 as usize;
+        let keep = i < n && !listed[i] && tested(i);
+        if keep {
+            listed[i] = true;
+            *o = key(i);
+        }
+        keep
+    });
+    order.extend((0..n).filter(|&i| !listed[i] && tested(i)).map(key));
     order.sort_unstable();
     let corners = |i: usize| {
         let p = &models[i].spec.particulars;
         let s = &states[i];
         outline(s.x_m, s.y_m, s.psi_rad, p.length_m, p.beam_m)
     };
+    let half_span = |i: usize| {
+        let p = &models[i].spec.particulars;
+        0.5 * (p.length_m + p.beam_m)
+    };
+    let candidates = &mut broad.candidates;
     let mut found = Vec::new();
-    let start_of = |cn: i64, ce: i64| order.partition_point(|&(n, e, _)| (n, e) < (cn, ce));
-    for (k, &(cn, ce, i)) in order.iter().enumerate() {
-        // The same cell after this ship, then the forward half of the neighbours: each
-        // pair is met once.
-        let mut candidates: Vec<u32> = order[k + 1..]
-            .iter()
-            .take_while(|&&(n, e, _)| (n, e) == (cn, ce))
-            .map(|&(_, _, j)| j)
-            .collect();
-        for (dn, de) in [(0, 1), (1, -1), (1, 0), (1, 1)] {
-            let (tn, te) = (cn + dn, ce + de);
-            let from = start_of(tn, te);
-            candidates.extend(
-                order[from..]
-                    .iter()
-                    .take_while(|&&(n, e, _)| (n, e) == (tn, te))
-                    .map(|&(_, _, j)| j),
-            );
+    let mut cursors = [0usize; FORWARD.len()];
+    let cell_of = |k: usize| (order[k].0, order[k].1);
+    let mut k = 0;
+    while k < order.len() {
+        let (cn, ce) = cell_of(k);
+        let mut end = k + 1;
+        while end < order.len() && cell_of(end) == (cn, ce) {
+            end += 1;
         }
-        if candidates.is_empty() {
-            continue;
+        let mut runs = [(0usize, 0usize); FORWARD.len()];
+        for (r, (dn, de)) in FORWARD.iter().enumerate() {
+            let target = (cn + dn, ce + de);
+            let c = &mut cursors[r];
+            while *c < order.len() && cell_of(*c) < target {
+                *c += 1;
+            }
+            let mut e = *c;
+            while e < order.len() && cell_of(e) == target {
+                e += 1;
+            }
+            runs[r] = (*c, e);
         }
-        let ci = corners(i as usize);
-        for j in candidates {
-            let cj = corners(j as usize);
-            if separated(&ci, &cj) {
+        for m in k..end {
+            let i = order[m].2;
+            // The same cell after this ship, then the forward neighbours' runs.
+            candidates.clear();
+            candidates.extend(order[m + 1..end].iter().map(|o| o.2));
+            for &(a, b) in &runs {
+                candidates.extend(order[a..b].iter().map(|o| o.2));
+            }
+            if candidates.is_empty() {
                 continue;
             }
-            let (a, b) = if i < j { (i, j) } else { (j, i) };
-            let (ca, cb) = if i < j { (&ci, &cj) } else { (&cj, &ci) };
-            let (va, vb) = (
-                earth_velocity(&states[a as usize]),
-                earth_velocity(&states[b as usize]),
-            );
-            let (dn, de) = (vb[0] - va[0], vb[1] - va[1]);
-            found.push(Overlap {
-                a: a as usize,
-                b: b as usize,
-                point: contact(ca, cb),
-                relative_speed_mps: libm::sqrt(dn * dn + de * de),
-            });
+            let own = &states[i as usize];
+            let mut ci = None;
+            for &j in candidates.iter() {
+                let other = &states[j as usize];
+                let (dn, de) = (other.x_m - own.x_m, other.y_m - own.y_m);
+                let reach = half_span(i as usize) + half_span(j as usize);
+                // A billionth to spare: only pairs certainly apart are passed over.
+                if dn * dn + de * de > reach * reach * (1.0 + 1e-9) {
+                    continue;
+                }
+                let ci = *ci.get_or_insert_with(|| corners(i as usize));
+                let cj = corners(j as usize);
+                if separated(&ci, &cj) {
+                    continue;
+                }
+                let (a, b) = if i < j { (i, j) } else { (j, i) };
+                let (ca, cb) = if i < j { (&ci, &cj) } else { (&cj, &ci) };
+                let (va, vb) = (
+                    earth_velocity(&states[a as usize]),
+                    earth_velocity(&states[b as usize]),
+                );
+                let (dn, de) = (vb[0] - va[0], vb[1] - va[1]);
+                found.push(Overlap {
+                    a: a as usize,
+                    b: b as usize,
+                    point: contact(ca, cb),
+                    relative_speed_mps: libm::sqrt(dn * dn + de * de),
+                });
+            }
         }
+        k = end;
     }
+    broad.order = order;
     found.sort_by_key(|o| (o.a, o.b));
     found
 }
@@ -218,5 +285,78 @@ mod tests {
         // Diagonal: corners near but the outlines apart (an AABB test would say overlap).
         let c = outline(70.0, 70.0, std::f64::consts::FRAC_PI_4, 100.0, 20.0);
         assert!(separated(&a, &c));
+    }
+
+    /// Over ticks of a crowd sailing through itself (ships meeting, overtaking, crossing,
+    /// some skipped, one leaving), the broad phase with its order kept from tick to tick
+    /// finds exactly the pairs that testing every pair finds, with the same contact
+    /// points and speeds.
+    #[test]
+    fn the_broad_phase_misses_no_pair() {
+        use crate::ships::ShipRegistry;
+        let registry = ShipRegistry::builtin();
+        let kinds = [
+            registry.get("kvlcc2").unwrap(),
+            registry.get("esso-osaka-3m").unwrap(),
+        ];
+        let n = 120;
+        let mut models: Vec<_> = (0..n).map(|i| kinds[i % 2].clone()).collect();
+        let mut states: Vec<ShipState> = (0..n)
+            .map(|i| ShipState {
+                x_m: (i / 12) as f64 * 260.0 - 1_300.0,
+                y_m: (i % 12) as f64 * 240.0 - 1_400.0,
+                psi_rad: i as f64 * 0.77,
+                u_mps: 3.0 + (i % 5) as f64,
+                ..ShipState::default()
+            })
+            .collect();
+        let mut skip = vec![false; n];
+        let mut broad = BroadPhase::default();
+        let mut total = 0;
+        for tick in 0..200 {
+            if tick == 50 {
+                skip[7] = true;
+            }
+            if tick == 120 {
+                // A ship leaves: the last one takes its index.
+                models.swap_remove(30);
+                states.swap_remove(30);
+                skip.swap_remove(30);
+            }
+            for s in states.iter_mut() {
+                let (sin, cos) = (libm::sin(s.psi_rad), libm::cos(s.psi_rad));
+                s.x_m += 2.0 * s.u_mps * cos;
+                s.y_m += 2.0 * s.u_mps * sin;
+            }
+            let got = overlapping(&models, &states, &skip, &mut broad);
+            let mut want = Vec::new();
+            for a in 0..states.len() {
+                for b in a + 1..states.len() {
+                    if skip[a] || skip[b] {
+                        continue;
+                    }
+                    let corners = |i: usize| {
+                        let p = &models[i].spec.particulars;
+                        let s = &states[i];
+                        outline(s.x_m, s.y_m, s.psi_rad, p.length_m, p.beam_m)
+                    };
+                    let (ca, cb) = (corners(a), corners(b));
+                    if !separated(&ca, &cb) {
+                        let (va, vb) = (earth_velocity(&states[a]), earth_velocity(&states[b]));
+                        let (dn, de) = (vb[0] - va[0], vb[1] - va[1]);
+                        want.push(Overlap {
+                            a,
+                            b,
+                            point: contact(&ca, &cb),
+                            relative_speed_mps: libm::sqrt(dn * dn + de * de),
+                        });
+                    }
+                }
+            }
+            assert_eq!(got, want, "tick {tick}");
+            total += got.len();
+        }
+        // The crowd does meet: many pairs overlap over the run.
+        assert!(total > 100, "{total}");
     }
 }

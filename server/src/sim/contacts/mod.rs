@@ -132,6 +132,8 @@ pub struct Contacts {
     /// Each fleet index's last cell of the chart's grid (a cache of the grid, whichever
     /// ship is at the index; emptied with a new chart).
     soundings: Vec<Sounding>,
+    /// The collision broad phase's order and lists, kept for the next tick.
+    broad: collision::BroadPhase,
 }
 
 impl Contacts {
@@ -247,7 +249,8 @@ impl Contacts {
                 }
             }
         }
-        let overlaps = collision::overlapping(ships.models, ships.states, ships.skip);
+        let overlaps =
+            collision::overlapping(ships.models, ships.states, ships.skip, &mut self.broad);
         let mut touching = BTreeSet::new();
         for c in overlaps {
             let (a, b) = (ships.ids[c.a], ships.ids[c.b]);
