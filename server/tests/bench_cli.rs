@@ -93,12 +93,15 @@ fn physics_bench_keys_and_consistency() {
 
 #[test]
 fn server_bench_keys_and_consistency() {
-    let (ships, hz, seconds) = (20.0, 10.0, 2.0);
+    // Enough ships that each busy thread uses many of the kernel's 10 ms CPU ticks in the
+    // window (`threads_us_per_ship_tick` is read from /proc/self/task/*/stat): at 20
+    // ships a thread's CPU could fall below one tick and read as none.
+    let (ships, hz, seconds) = (300.0, 10.0, 2.0);
     let v = json(&[
         "bench",
         "server",
         "--ships",
-        "20",
+        "300",
         "--hz",
         "10",
         "--seconds",

@@ -638,3 +638,73 @@ fn the_charted_depth_acts_on_the_forces_and_deep_water_moves_no_bit() {
         &s.roster.entry(i).model
     ));
 }
+
+/// The shallow-water model is chosen again only where the depth under a ship changed
+/// (`UnderKeel::chosen_for`): a ship placed onto a shallow patch of the same chart, with
+/// no ship added or removed, takes the patch's model at the next tick, and its own model
+/// back when placed off it again.
+#[test]
+fn a_ship_placed_onto_a_shoal_takes_its_depth_at_the_next_tick() {
+    let mut s = session();
+    let p = |s: &Session, n: f64, e: f64| {
+        let (lat, lon) = s.plane.to_geodetic(n, e);
+        serde_json::json!([lon, lat])
+    };
+    let square = |s: &Session, n0: f64, e0: f64, size: f64| {
+        let ring = [
+            (0.0, 0.0),
+            (0.0, size),
+            (size, size),
+            (size, 0.0),
+            (0.0, 0.0),
+        ];
+        vec![ring
+            .iter()
+            .map(|&(n, e)| p(s, n0 + n, e0 + e))
+            .collect::<Vec<_>>()]
+    };
+    let text = serde_json::json!({"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {"kind": "depth_area", "depth_m": 90.0},
+         "geometry": {"type": "Polygon", "coordinates": square(&s, -2e4, -2e4, 4e4)}},
+        {"type": "Feature", "properties": {"kind": "depth_area", "depth_m": 30.0},
+         "geometry": {"type": "Polygon", "coordinates": square(&s, 5e3, 5e3, 2e3)}}]})
+    .to_string();
+    let chart = Arc::new(s.parse_chart(&text).unwrap());
+    s.set_chart_by(chart, "test");
+    s.create(CreateShip {
+        id: Some("v".into()),
+        model: "kvlcc2".into(),
+        speed_mps: Some(0.0),
+        rps: Some(0.0),
+        ..Default::default()
+    })
+    .unwrap();
+    let corrected = |s: &Session| s.roster.entry(s.roster.index_of("v").unwrap()).corrected;
+    let place = |s: &mut Session, n: f64, e: f64| {
+        let (lat, lon) = s.plane.to_geodetic(n, e);
+        s.place(
+            "v".into(),
+            client_proto::PlaceShip {
+                lat_deg: Some(lat),
+                lon_deg: Some(lon),
+                ..Default::default()
+            },
+            "test".into(),
+        )
+        .unwrap();
+    };
+    for _ in 0..3 {
+        s.advance(0, false);
+    }
+    assert_eq!(corrected(&s), None);
+    let generation = s.roster.generation();
+    place(&mut s, 6e3, 6e3);
+    s.advance(0, false);
+    assert_eq!(s.roster.generation(), generation);
+    assert_eq!(corrected(&s), Some(30.0));
+    s.advance(0, false);
+    assert_eq!(corrected(&s), Some(30.0));
+    place(&mut s, 0.0, 0.0);
+    s.advance(0, false);
+    assert_eq!(corrected(&s), None);
+}
