@@ -98,7 +98,8 @@ fn separated(a: &[[f64; 2]; 4], b: &[[f64; 2]; 4]) -> bool {
 }
 
 /// What the broad phase keeps from tick to tick: its sort order (ships change cells
-/// seldom, so last tick's order is nearly sorted already) and its working list.
+/// seldom, so last tick's order is nearly sorted already, which a stable sort makes
+/// short work of) and its working list.
 #[derive(Debug, Default)]
 pub struct BroadPhase {
     /// (north cell, east cell, fleet index) of the ships tested, sorted.
@@ -156,7 +157,9 @@ pub fn overlapping(
         keep
     });
     order.extend((0..n).filter(|&i| !listed[i] && tested(i)).map(key));
-    order.sort_unstable();
+    // A stable sort finds the runs of a nearly sorted order and merges them (the unstable
+    // one sorts it as if it were shuffled); the keys are unique, so the order is the same.
+    order.sort();
     let corners = |i: usize| {
         let p = &models[i].spec.particulars;
         let s = &states[i];
