@@ -45,9 +45,9 @@ pub use handle::RecorderHandle;
 pub use layout::topics;
 pub use log::Log;
 pub use recording::{
-    chart_attachment_name, chart_attachment_tick, hulls_of, EnvironmentRecord, RecorderReport,
-    Recording, CHART_MEDIA_TYPE, CHUNK_INDEX_BYTES, CONTINUES_METADATA, INDEX_ENTRY_BYTES,
-    SCENE_REFRESH_S,
+    chart_attachment_name, chart_attachment_tick, compression_named, hulls_of, EnvironmentRecord,
+    RecorderReport, Recording, CHART_MEDIA_TYPE, CHUNK_INDEX_BYTES, CONTINUES_METADATA,
+    INDEX_ENTRY_BYTES, SCENE_REFRESH_S,
 };
 pub use retention::{enforce_cap, RetentionReport};
 pub use scenario::{Scenario, SCENARIO_MEDIA_TYPE, SCENARIO_METADATA};

@@ -560,13 +560,18 @@ pub fn hulls_of(info: &SessionInfo) -> Hulls {
     )
 }
 
-fn write_options(settings: &RecorderSettings, version: &str) -> anyhow::Result<WriteOptions> {
-    let compression = match settings.compression.as_str() {
+/// The recording compression `name` (`[recording] compression`) names: `None` for none.
+pub fn compression_named(name: &str) -> anyhow::Result<Option<Compression>> {
+    Ok(match name {
         "zstd" => Some(Compression::Zstd),
         "lz4" => Some(Compression::Lz4),
         "none" | "" => None,
         other => bail!("unknown recording compression {other:?}: use zstd, lz4 or none"),
-    };
+    })
+}
+
+fn write_options(settings: &RecorderSettings, version: &str) -> anyhow::Result<WriteOptions> {
+    let compression = compression_named(&settings.compression)?;
     let level = settings.compression_level;
     let zstd = matches!(compression, Some(Compression::Zstd));
     if zstd && !(1..=22).contains(&level) {

@@ -219,12 +219,8 @@ pub fn check_options(run: &RunOptions) -> anyhow::Result<()> {
     ShipRegistry::builtin()
         .resolve(&run.ship)
         .map_err(|e| anyhow::anyhow!("--ship: {e}"))?;
-    if !["zstd", "lz4", "none"].contains(&run.compression.as_str()) {
-        bail!(
-            "--compression: {:?} is not zstd, lz4 or none",
-            run.compression
-        );
-    }
+    crate::recorder::compression_named(&run.compression)
+        .map_err(|e| anyhow::anyhow!("--compression: {e}"))?;
     Ok(())
 }
 
