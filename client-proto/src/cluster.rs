@@ -67,3 +67,24 @@ pub struct ProcessStatus {
     /// Ships the process owns.
     pub ships: usize,
 }
+
+/// The ships one process simulates, on `{prefix}/directory/{process}`: put whenever the
+/// set changes, and the answer to a get (so a late joiner reads every process's list).
+///
+/// This is how the session knows which process owns which ship. A liveliness token per
+/// ship did it before, but zenoh matches each token declaration against every token
+/// already declared, so a 20 000-ship fleet took minutes to come online and a core to
+/// declare; one list per process costs one put per change, whatever the fleet.
+/// A list is in force while its process's token `{prefix}/processes/{process}` lives.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+pub struct ShipDirectory {
+    /// The process (`[session] process_id`).
+    pub process: String,
+    /// Grows with every list the process sends, and starts from the process's start time
+    /// (µs since the Unix epoch), so that a restarted process's lists win over its old
+    /// ones: a watcher keeps the list of the highest version.
+    pub version: u64,
+    /// Every ship the process simulates, in its frame order.
+    pub ships: Vec<String>,
+}

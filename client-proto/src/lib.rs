@@ -17,7 +17,7 @@ mod training;
 pub use chart::{
     ChartReply, ChartSummary, CpaEntry, CpaReply, CpaTable, CpaTarget, DepthReply, Sounding,
 };
-pub use cluster::{GridAnchor, ProcessStatus, ScheduledClockChange};
+pub use cluster::{GridAnchor, ProcessStatus, ScheduledClockChange, ShipDirectory};
 pub use environment::{CurrentGrid, Environment, EnvironmentRecord, EnvironmentReply, Gust};
 pub use events::{SessionEventKind, ShipEventKind};
 pub use stations::{BridgeAssignment, FleetEntry, FleetSummary, StationsInfo, StreamEvent};

@@ -12,8 +12,8 @@ use client_proto::{
     CpaReply, CpaTable, CreateShip, Environment, EnvironmentRecord, EnvironmentReply, ErrorBody,
     FleetStates, FleetSummary, GridAnchor, Health, HelmAck, HelmCommand, HelmOrder, HelmRecord,
     ManoeuvreSpec, ManoeuvreStatus, ModelInfo, NmeaOutput, NmeaOutputSpec, PlaceReply, PlaceShip,
-    ProcessStatus, ScheduledClockChange, SessionEvent, ShipEvent, ShipState, SimStatus, SimUpdate,
-    StationsInfo, StreamEvent,
+    ProcessStatus, ScheduledClockChange, SessionEvent, ShipDirectory, ShipEvent, ShipState,
+    SimStatus, SimUpdate, StationsInfo, StreamEvent,
 };
 use schemars::generate::SchemaSettings;
 use schemars::JsonSchema;
@@ -133,6 +133,12 @@ pub const MESSAGES: &[(&str, Direction, &str, Make)] = &[
         Direction::Sent,
         "zenoh `{prefix}/processes/{process}/status`",
         make::<ProcessStatus>,
+    ),
+    (
+        "ShipDirectory",
+        Direction::Sent,
+        "zenoh `{prefix}/directory/{process}` put and get reply",
+        make::<ShipDirectory>,
     ),
     (
         "CreateShip",

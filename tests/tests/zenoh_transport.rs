@@ -12,7 +12,9 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use client_proto::{ErrorBody, HelmAck, HelmOrder, HelmRecord, OrderSource, ShipEvent, ShipState};
+use client_proto::{
+    ErrorBody, HelmAck, HelmOrder, HelmRecord, OrderSource, ShipDirectory, ShipEvent, ShipState,
+};
 use tokio::sync::watch;
 use wheelhouse::access::Access;
 use wheelhouse::error::ApiError;
@@ -257,10 +259,23 @@ struct Harness {
 }
 
 impl Harness {
+    /// The transport with every ship's state key and token of its own, and each ship's
+    /// token up.
     async fn start(ships: &[&str]) -> Self {
+        let harness = Self::start_with(ships, ZenohSettings::default().per_ship_state_keys).await;
+        for id in ships {
+            harness.wait_until_alive(id).await;
+        }
+        harness
+    }
+
+    /// The transport with keys and tokens for the first `per_ship_state_keys` ships,
+    /// started without waiting for any.
+    async fn start_with(ships: &[&str], per_ship_state_keys: usize) -> Self {
         let endpoint = format!("tcp/127.0.0.1:{}", free_port());
         let settings = ZenohSettings {
             listen: vec![endpoint.clone()],
+            per_ship_state_keys,
             ..ZenohSettings::default()
         };
         let (requests, requests_rx) = sync_channel(64);
@@ -285,15 +300,23 @@ impl Harness {
         let client = zenoh::open(zenoh_config(&client_settings).unwrap())
             .await
             .unwrap();
-        let harness = Harness {
+        Harness {
             client,
             fake,
             handle: Some(handle),
-        };
-        for id in ships {
-            harness.wait_until_alive(id).await;
         }
-        harness
+    }
+
+    /// The lists of ships the processes answer a get on `wheelhouse/directory/*` with.
+    async fn lists(&self) -> Vec<ShipDirectory> {
+        let replies = self.client.get("wheelhouse/directory/*").await.unwrap();
+        let mut lists = Vec::new();
+        while let Ok(reply) = replies.recv_async().await {
+            let sample = reply.result().expect("a list");
+            assert_eq!(sample.key_expr().as_str(), "wheelhouse/directory/p1");
+            lists.push(serde_json::from_slice(&sample.payload().to_bytes()).unwrap());
+        }
+        lists
     }
 
     /// Waits until the ship's liveliness token is visible: its declarations are in place.
@@ -592,6 +615,72 @@ async fn liveliness_tokens_follow_the_ships() {
         gone.insert(id);
     }
     assert_eq!(gone, BTreeSet::from(["alpha".into(), "charlie".into()]));
+    drop(fake);
+    client.close().await.unwrap();
+}
+
+/// Beyond `per_ship_state_keys` a ship has no token of its own, but every ship is in its
+/// process's list, which a late joiner gets and a watcher is sent at every change.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn every_ship_is_in_its_process_s_list_and_the_first_have_tokens() {
+    let h = Harness::start_with(&["alpha", "bravo", "charlie"], 2).await;
+    let mut lists = h.lists().await;
+    within("a list of the three ships", async {
+        while lists.first().map(|l| l.ships.len()) != Some(3) {
+            tokio::time::sleep(TICK).await;
+            lists = h.lists().await;
+        }
+    })
+    .await;
+    assert_eq!(lists.len(), 1, "one process, one list: {lists:?}");
+    assert_eq!(lists[0].process, "p1");
+    assert_eq!(lists[0].ships, ["alpha", "bravo", "charlie"]);
+    let first_version = lists[0].version;
+    h.wait_until_alive("alpha").await;
+    h.wait_until_alive("bravo").await;
+    let tokens = h
+        .client
+        .liveliness()
+        .get("wheelhouse/ships/*")
+        .await
+        .unwrap();
+    let mut alive = BTreeSet::new();
+    while let Ok(reply) = tokens.recv_async().await {
+        let key = reply.result().unwrap().key_expr().as_str().to_owned();
+        alive.insert(key.rsplit('/').next().unwrap().to_owned());
+    }
+    assert_eq!(alive, BTreeSet::from(["alpha".into(), "bravo".into()]));
+
+    let watcher = h
+        .client
+        .declare_subscriber("wheelhouse/directory/*")
+        .await
+        .unwrap();
+    h.fake
+        .control
+        .send(Control::Remove("bravo".into()))
+        .unwrap();
+    let sample = within("the list without bravo", watcher.recv_async())
+        .await
+        .unwrap();
+    let list: ShipDirectory = serde_json::from_slice(&sample.payload().to_bytes()).unwrap();
+    assert_eq!(list.ships, ["alpha", "charlie"]);
+    assert!(list.version > first_version);
+    assert_eq!(h.lists().await, [list]);
+    // Closing the transport empties the list.
+    let Harness {
+        client,
+        fake,
+        mut handle,
+    } = h;
+    within("the transport to close", handle.take().unwrap().close())
+        .await
+        .unwrap();
+    let sample = within("the empty list", watcher.recv_async())
+        .await
+        .unwrap();
+    let list: ShipDirectory = serde_json::from_slice(&sample.payload().to_bytes()).unwrap();
+    assert!(list.ships.is_empty());
     drop(fake);
     client.close().await.unwrap();
 }

@@ -22,7 +22,7 @@ pub struct ZenohHandle {
     directory: Directory,
     forwarder: Forwarder,
     /// `{prefix}/processes/{process}`, held while the session runs.
-    process_token: Option<LivelinessToken>,
+    process_token: LivelinessToken,
     shutdown: oneshot::Sender<()>,
     publishing: JoinHandle<()>,
 }
@@ -36,7 +36,7 @@ impl ZenohHandle {
         process: String,
         directory: Directory,
         forwarder: Forwarder,
-        process_token: Option<LivelinessToken>,
+        process_token: LivelinessToken,
         shutdown: oneshot::Sender<()>,
         publishing: JoinHandle<()>,
     ) -> Self {
@@ -83,7 +83,7 @@ impl ZenohHandle {
         self.session.zid().to_string()
     }
 
-    /// Which process owns which ship, as the session's owner tokens say.
+    /// Which process owns which ship, as the session's processes' lists say.
     pub fn directory(&self) -> &Directory {
         &self.directory
     }
@@ -99,9 +99,7 @@ impl ZenohHandle {
         // The task may have ended already (its sink dropped): nothing to signal then.
         let _ = self.shutdown.send(());
         self.publishing.await?;
-        if let Some(token) = self.process_token {
-            let _ = token.undeclare().await;
-        }
+        let _ = self.process_token.undeclare().await;
         self.session
             .close()
             .await

@@ -8,8 +8,10 @@
 //! - `{prefix}/ships/{id}/events`: rejected orders and other ship events;
 //! - `{prefix}/ships/{id}/cpa`: the ship's CPA/TCPA to every ship in range, each second
 //!   (issue 21);
-//! - `{prefix}/ships/{id}`: the liveliness token of a ship that exists;
-//! - `{prefix}/owners/{id}/{process}`: the liveliness token of the process that owns it;
+//! - `{prefix}/ships/{id}`: the liveliness token of a ship that exists, for the ships with
+//!   a state key of their own;
+//! - `{prefix}/directory/{process}`: the ships a process simulates (`ShipDirectory`, put
+//!   on every change and answered to a get);
 //! - `{prefix}/processes/{process}`: the liveliness token of a process of the session, and
 //!   `{prefix}/processes/{process}/status` its `ProcessStatus`;
 //! - `{prefix}/session/clock`: the session's clock (`GridAnchor` replies, `ScheduledClockChange` puts).
@@ -90,12 +92,15 @@ impl Keys {
         format!("{}/ships/*", self.prefix)
     }
 
-    pub fn owner(&self, id: &str, process: &str) -> String {
-        format!("{}/owners/{id}/{process}", self.prefix)
+    /// The list of ships process `process` simulates.
+    pub fn directory(&self, process: &str) -> String {
+        format!("{}/directory/{process}", self.prefix)
     }
 
-    pub fn all_owners(&self) -> String {
-        format!("{}/owners/*/*", self.prefix)
+    /// Every process's list of ships: what a watcher of the session's ships subscribes to
+    /// and gets.
+    pub fn all_directories(&self) -> String {
+        format!("{}/directory/*", self.prefix)
     }
 
     /// The ship id in `{prefix}/ships/{id}/{leaf}`; `None` for any other key, a wildcard
@@ -137,14 +142,12 @@ impl Keys {
         client_proto::is_valid_ship_id(process).then_some(process)
     }
 
-    /// `(ship, process)` of an owner token's key.
-    pub fn owner_of<'k>(&self, key: &'k str) -> Option<(&'k str, &'k str)> {
-        let rest = key
+    /// The process of a directory key.
+    pub fn directory_of<'k>(&self, key: &'k str) -> Option<&'k str> {
+        let process = key
             .strip_prefix(self.prefix.as_str())?
-            .strip_prefix("/owners/")?;
-        let (id, process) = rest.split_once('/')?;
-        (client_proto::is_valid_ship_id(id) && !process.is_empty() && !process.contains('/'))
-            .then_some((id, process))
+            .strip_prefix("/directory/")?;
+        client_proto::is_valid_ship_id(process).then_some(process)
     }
 }
 
@@ -183,8 +186,9 @@ mod tests {
         ] {
             assert_eq!(keys.ship_of(other, "helm"), None, "{other}");
         }
-        assert_eq!(keys.owner_of(&keys.owner("a", "p1")), Some(("a", "p1")));
-        assert_eq!(keys.owner_of("site/wh/owners/a"), None);
+        assert_eq!(keys.directory_of(&keys.directory("p1")), Some("p1"));
+        assert_eq!(keys.directory_of("site/wh/directory/*"), None);
+        assert_eq!(keys.directory_of("site/wh/directory/p1/x"), None);
         assert_eq!(keys.process_of(&keys.process("p-2")), Some("p-2"));
         assert_eq!(keys.process_of(&keys.process_status("p-2")), None);
     }

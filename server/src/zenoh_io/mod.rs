@@ -4,8 +4,9 @@
 //! for the first `per_ship_state_keys` ships and batched on `{prefix}/fleet/state` beyond
 //! (a queryable on `ships/*/state` answers with the latest of every ship), helm orders on
 //! `{prefix}/ships/{id}/helm` (put, or get for an acknowledgement), ship events on
-//! `{prefix}/ships/{id}/events`, and the liveliness tokens `{prefix}/ships/{id}` and
-//! `{prefix}/owners/{id}/{process}`; for the session, the instructor's
+//! `{prefix}/ships/{id}/events`, the liveliness token `{prefix}/ships/{id}` (for the ships
+//! with a state key of their own), and the process's list of ships on
+//! `{prefix}/directory/{process}`; for the session, the instructor's
 //! `{prefix}/environment`. All payloads are the JSON of `client-proto`, the same as over
 //! HTTP, and the same tokens guard them (the attachment `bearer <token>`).
 //!
@@ -24,6 +25,7 @@ mod handle;
 mod helm;
 mod keys;
 mod latest_state;
+mod own_list;
 mod presence;
 mod processes;
 mod publish;

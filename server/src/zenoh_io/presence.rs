@@ -1,12 +1,13 @@
-//! The liveliness tokens of one owned ship: `{prefix}/ships/{id}` (the ship exists) and
-//! `{prefix}/owners/{id}/{process}` (this process simulates it), declared when the ship
-//! first appears in a frame and undeclared when it is removed.
+//! The liveliness token `{prefix}/ships/{id}` of an owned ship with a state key of its
+//! own (the first `per_ship_state_keys` ships), declared when the ship first appears in
+//! a frame and undeclared when it is removed.
 //!
-//! They are the only per-ship declarations besides the state keys of the first
-//! `per_ship_state_keys` ships (the helm and state keys are served by one wildcard
-//! subscriber and queryable per process), because declaration cost grows with the keys
-//! already declared. Tokens are what other processes and monitors watch, so they cannot be
-//! shared; the publishing task declares them within a time budget per frame instead.
+//! Every ship of the process, with a token or not, is in the process's list on
+//! `{prefix}/directory/{process}` (see `own_list.rs`): zenoh matches each token
+//! declaration against the tokens already declared, so tokens for a whole large fleet
+//! would take minutes and a core. The tokens are for people and small tools watching a
+//! training session's ships come and go; the ships they cover are declared within a time
+//! budget per frame.
 
 use zenoh::liveliness::LivelinessToken;
 use zenoh::Session;
@@ -15,28 +16,15 @@ use super::keys::Keys;
 
 pub struct Presence {
     ship: LivelinessToken,
-    owner: LivelinessToken,
 }
 
 impl Presence {
-    pub async fn declare(
-        session: &Session,
-        keys: &Keys,
-        id: &str,
-        process: &str,
-    ) -> zenoh::Result<Self> {
-        let owner = session
-            .liveliness()
-            .declare_token(keys.owner(id, process))
-            .await?;
+    pub async fn declare(session: &Session, keys: &Keys, id: &str) -> zenoh::Result<Self> {
         let ship = session.liveliness().declare_token(keys.ship(id)).await?;
-        Ok(Presence { ship, owner })
+        Ok(Presence { ship })
     }
 
-    /// The ship token last: once a watcher sees it vanish, the ship no longer takes orders
-    /// here.
     pub async fn undeclare(self) -> zenoh::Result<()> {
-        self.owner.undeclare().await?;
         self.ship.undeclare().await
     }
 }

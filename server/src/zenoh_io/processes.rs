@@ -27,13 +27,13 @@ use crate::sim::SimStats;
 
 const STATUS_INTERVAL: Duration = Duration::from_secs(1);
 
-/// Declares this process's token and keeps `peers` at the number of other processes.
-pub async fn announce(
+/// Keeps `peers` at the number of other processes of the session.
+pub async fn watch_peers(
     session: &Session,
     keys: &Keys,
     process: &str,
     peers: Arc<AtomicUsize>,
-) -> anyhow::Result<LivelinessToken> {
+) -> anyhow::Result<()> {
     let seen: Arc<Mutex<BTreeSet<String>>> = Arc::default();
     let watcher = keys.clone();
     let own = process.to_owned();
@@ -66,7 +66,16 @@ pub async fn announce(
         .background()
         .await
         .map_err(anyhow::Error::from_boxed)
-        .context("cannot watch the session's processes")?;
+        .context("cannot watch the session's processes")
+}
+
+/// Declares this process's token: every process has one, alone or not, since its list of
+/// ships (`{prefix}/directory/{process}`) is in force while it lives.
+pub async fn declare_token(
+    session: &Session,
+    keys: &Keys,
+    process: &str,
+) -> anyhow::Result<LivelinessToken> {
     session
         .liveliness()
         .declare_token(keys.process(process))

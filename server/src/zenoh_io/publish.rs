@@ -1,19 +1,20 @@
 //! The publishing task: turns each tick frame into Zenoh traffic.
 //!
-//! Per frame it publishes the events, undeclares removed ships' presence, publishes every
-//! state (on its ship's own state key, or batched on the fleet key: see [`state_keys`]),
-//! and declares the presence tokens of ships seen for the first time. The per-tick path
-//! serialises into reused buffers and allocates only the payloads Zenoh takes ownership
-//! of.
+//! Per frame it publishes the events, publishes every state (on its ship's own state key,
+//! or batched on the fleet key: see [`state_keys`]), puts the process's list of ships when
+//! it changed (see [`own_list`]), and declares the liveliness tokens of the ships with
+//! keys of their own seen for the first time (undeclaring those of removed ships). The
+//! per-tick path serialises into reused buffers and allocates only the payloads Zenoh
+//! takes ownership of.
 //!
-//! The liveliness tokens need one declaration per ship, whose cost in zenoh 1.10 grows with
-//! the keys already declared, so a frame spends at most [`DECLARE_BUDGET`] on them and
-//! leaves the rest for the next frames: a large fleet's states flow from its first tick
-//! while its presence comes online.
+//! A liveliness token needs one declaration, whose cost in zenoh 1.10 grows with the keys
+//! already declared, so a frame spends at most [`DECLARE_BUDGET`] on them and leaves the
+//! rest for the next frames.
 //!
 //! [`state_keys`]: super::state_keys
+//! [`own_list`]: super::own_list
 
-use std::collections::{HashMap, HashSet};
+use std::collections::{HashMap, HashSet, VecDeque};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -23,8 +24,10 @@ use zenoh::key_expr::KeyExpr;
 use zenoh::qos::CongestionControl;
 use zenoh::Session;
 
+use super::directory::Directory;
 use super::fleet::FleetSample;
 use super::keys::Keys;
+use super::own_list::OwnList;
 use super::presence::Presence;
 use super::state_keys::{Route, StateKeys};
 use crate::sim::frame::TickFrame;
@@ -35,14 +38,15 @@ pub const DECLARE_BUDGET: Duration = Duration::from_millis(40);
 pub struct Publishing {
     session: Session,
     keys: Keys,
-    process: String,
     declare_budget: Duration,
     state_keys: StateKeys,
-    /// The declared presence of every ship that has it.
+    /// This process's list of ships, and the session's directory it goes into first.
+    list: OwnList,
+    directory: Directory,
+    /// The declared token of every ship that has one.
     ships: HashMap<String, Presence>,
-    /// Ships whose tokens failed: not retried every tick (the failure is logged once);
-    /// their states are still published.
-    undeclarable: HashSet<String>,
+    /// Ships with keys of their own whose tokens are still to be declared, in order.
+    pending: VecDeque<String>,
     buf: Vec<u8>,
     fleet: FleetSample,
     /// More frames were queued when this one was taken: declare presence sparingly.
@@ -54,12 +58,13 @@ pub struct Publishing {
 }
 
 impl Publishing {
-    /// `per_ship_state_keys`: how many ships get a state key of their own (the rest go on
-    /// the fleet key).
+    /// `per_ship_state_keys`: how many ships get a state key and a liveliness token of
+    /// their own (the rest go on the fleet key, and are only in the list).
     pub fn new(
         session: Session,
         keys: Keys,
-        process: &str,
+        list: OwnList,
+        directory: Directory,
         declare_budget: Duration,
         per_ship_state_keys: usize,
     ) -> Self {
@@ -67,10 +72,11 @@ impl Publishing {
             session,
             state_keys: StateKeys::new(keys.clone(), per_ship_state_keys),
             keys,
-            process: process.to_owned(),
+            list,
+            directory,
             declare_budget,
             ships: HashMap::new(),
-            undeclarable: HashSet::new(),
+            pending: VecDeque::new(),
             buf: Vec::with_capacity(1024),
             fleet: FleetSample::default(),
             behind: false,
@@ -108,6 +114,8 @@ impl Publishing {
                 }
             }
         }
+        self.list.clear();
+        self.put_list().await;
         for (id, presence) in self.ships.drain() {
             if let Err(e) = presence.undeclare().await {
                 tracing::warn!(ship = %id, "cannot undeclare a ship on zenoh: {e}");
@@ -130,16 +138,9 @@ impl Publishing {
                 tracing::warn!(ship = %event.id, "cannot publish an event: {e}");
             }
         }
-        for id in &frame.removed {
-            self.undeclarable.remove(id);
-            if let Some(presence) = self.ships.remove(id) {
-                if let Err(e) = presence.undeclare().await {
-                    tracing::warn!(ship = %id, "cannot undeclare a removed ship: {e}");
-                }
-            }
-        }
         self.publish_states(frame).await;
-        self.declare_presence(frame).await;
+        self.update_list(frame).await;
+        self.declare_presence().await;
         if frame.cpa_fresh {
             self.publish_cpa(frame).await;
         }
@@ -220,36 +221,79 @@ impl Publishing {
         }
     }
 
-    /// Declares the tokens of ships that have none yet, for at most the budget (and at
-    /// least one ship, so that even a slow fleet comes online); only that one when frames
-    /// are waiting, so that declaring never costs states (at 20 000 ships the budget,
-    /// spent every frame, was 40 % of a core and the publisher refused half the frames).
-    async fn declare_presence(&mut self, frame: &TickFrame) {
-        let declare_until = Instant::now() + self.declare_budget;
-        let mut declared = 0;
-        let mut waiting = 0;
-        for state in &frame.states {
-            if self.ships.contains_key(&state.id) || self.undeclarable.contains(&state.id) {
-                continue;
-            }
-            if declared > 0 && (self.behind || Instant::now() >= declare_until) {
-                waiting += 1;
-                continue;
-            }
-            declared += 1;
-            match Presence::declare(&self.session, &self.keys, &state.id, &self.process).await {
-                Ok(presence) => {
-                    tracing::debug!(ship = %state.id, "declared on zenoh");
-                    self.ships.insert(state.id.clone(), presence);
-                }
-                Err(e) => {
-                    tracing::error!(ship = %state.id, "cannot declare the ship on zenoh: {e}");
-                    self.undeclarable.insert(state.id.clone());
+    /// Makes the process's list the frame's ships: when that changes it, the directory
+    /// takes the new list, the removed ships' tokens are undeclared, the new ships with
+    /// keys of their own wait for theirs, and the list is put.
+    async fn update_list(&mut self, frame: &TickFrame) {
+        let Some(change) = self.list.update(&frame.states) else {
+            return;
+        };
+        if !change.removed.is_empty() {
+            let removed: HashSet<&str> = change.removed.iter().map(String::as_str).collect();
+            self.pending.retain(|id| !removed.contains(id.as_str()));
+            for id in &change.removed {
+                if let Some(presence) = self.ships.remove(id) {
+                    if let Err(e) = presence.undeclare().await {
+                        tracing::warn!(ship = %id, "cannot undeclare a removed ship: {e}");
+                    }
                 }
             }
         }
-        if waiting > 0 {
-            tracing::debug!(waiting, "ships left to declare on zenoh at the next frame");
+        for id in change.added {
+            if self.state_keys.has_own(&id) && !self.ships.contains_key(&id) {
+                self.pending.push_back(id);
+            }
+        }
+        self.directory.on_list(self.list.list().clone());
+        self.put_list().await;
+    }
+
+    /// The list, put with congestion control *block*: it changes seldom, and a watcher
+    /// that missed it would hold a wrong directory until the next change.
+    async fn put_list(&mut self) {
+        let json = self.list.json();
+        let sent = self
+            .session
+            .put(
+                self.keys.directory(&self.list.list().process),
+                json.as_slice(),
+            )
+            .congestion_control(CongestionControl::Block)
+            .encoding(Encoding::APPLICATION_JSON)
+            .await;
+        if let Err(e) = sent {
+            tracing::warn!("cannot publish the process's list of ships: {e}");
+        }
+    }
+
+    /// Declares the waiting tokens for at most the budget (and at least one, so that even
+    /// a slow fleet comes online); only one when frames are waiting, so that declaring
+    /// never costs states.
+    async fn declare_presence(&mut self) {
+        let declare_until = Instant::now() + self.declare_budget;
+        let mut declared = 0;
+        while let Some(id) = self.pending.front() {
+            if declared > 0 && (self.behind || Instant::now() >= declare_until) {
+                tracing::debug!(
+                    waiting = self.pending.len(),
+                    "ship tokens left to declare on zenoh at the next frame"
+                );
+                break;
+            }
+            let id = id.clone();
+            self.pending.pop_front();
+            declared += 1;
+            match Presence::declare(&self.session, &self.keys, &id).await {
+                Ok(presence) => {
+                    tracing::debug!(ship = %id, "declared on zenoh");
+                    self.ships.insert(id, presence);
+                }
+                Err(e) => {
+                    // Not retried (the failure is logged once); the ship's states are
+                    // still published and it is in the list.
+                    tracing::error!(ship = %id, "cannot declare the ship on zenoh: {e}");
+                }
+            }
         }
     }
 
@@ -321,7 +365,8 @@ mod tests {
         let mut publishing = Publishing::new(
             session.clone(),
             Keys::new("wheelhouse").unwrap(),
-            "p1",
+            OwnList::new("p1"),
+            Directory::new("p1"),
             Duration::ZERO,
             1000,
         );
@@ -338,6 +383,61 @@ mod tests {
         publishing.publish(&removal).await;
         assert_eq!(publishing.present(), 2);
         assert_eq!(alive(&session).await, 2);
+        session.close().await.unwrap();
+    }
+
+    /// The next list put on `wheelhouse/directory/*`.
+    async fn next_list(
+        lists: &zenoh::pubsub::Subscriber<
+            zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>,
+        >,
+    ) -> client_proto::ShipDirectory {
+        let sample = tokio::time::timeout(Duration::from_secs(10), lists.recv_async())
+            .await
+            .expect("a list within 10 s")
+            .unwrap();
+        assert_eq!(sample.key_expr().as_str(), "wheelhouse/directory/p1");
+        serde_json::from_slice(&sample.payload().to_bytes()).unwrap()
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 1)]
+    async fn every_ship_is_in_the_list_and_only_those_with_keys_have_tokens() {
+        let settings = ZenohSettings {
+            listen: vec![],
+            ..ZenohSettings::default()
+        };
+        let session = zenoh::open(zenoh_config(&settings).unwrap()).await.unwrap();
+        let lists = session
+            .declare_subscriber("wheelhouse/directory/*")
+            .await
+            .unwrap();
+        let directory = Directory::new("p1");
+        let mut publishing = Publishing::new(
+            session.clone(),
+            Keys::new("wheelhouse").unwrap(),
+            OwnList::new("p1"),
+            directory.clone(),
+            DECLARE_BUDGET,
+            2,
+        );
+        publishing.publish(&frame(0, &["a", "b", "c"])).await;
+        let first = next_list(&lists).await;
+        assert_eq!(first.process, "p1");
+        assert_eq!(first.ships, ["a", "b", "c"]);
+        assert_eq!(publishing.present(), 2);
+        assert_eq!(alive(&session).await, 2);
+        assert_eq!(directory.owners_of("c"), ["p1"]);
+        // The same ships: no new list.
+        publishing.publish(&frame(1, &["a", "b", "c"])).await;
+        // A ship removed, and one added beyond the keys' limit.
+        publishing.publish(&frame(2, &["a", "c", "d"])).await;
+        let second = next_list(&lists).await;
+        assert_eq!(second.version, first.version + 1, "no list between");
+        assert_eq!(second.ships, ["a", "c", "d"]);
+        assert_eq!(publishing.present(), 1, "b's token went with it");
+        assert_eq!(alive(&session).await, 1);
+        assert!(directory.owners_of("b").is_empty());
+        assert_eq!(directory.owners_of("d"), ["p1"]);
         session.close().await.unwrap();
     }
 }

@@ -7,6 +7,9 @@ use std::sync::Arc;
 use anyhow::Context;
 use client_proto::{GridAnchor, ScheduledClockChange};
 use tokio::sync::{mpsc, oneshot, watch};
+use zenoh::key_expr::KeyExpr;
+use zenoh::query::ConsolidationMode;
+use zenoh::sample::{Sample, SampleKind};
 use zenoh::Session;
 
 use super::config::zenoh_config;
@@ -17,6 +20,7 @@ use super::handle::ZenohHandle;
 use super::helm::HelmInput;
 use super::keys::Keys;
 use super::latest_state::LatestState;
+use super::own_list::OwnList;
 use super::publish::{Publishing, DECLARE_BUDGET};
 use super::sink::ZenohSink;
 use super::{processes, session_clock, ZenohSettings};
@@ -98,33 +102,34 @@ pub async fn start_on(
     )
     .await
     .context("cannot declare the environment key")?;
-    let process_token = match inputs.cluster {
-        Some(cluster) => {
-            session_clock::declare(
-                &session,
-                &keys,
-                &inputs.process_id,
-                cluster.clock,
-                cluster.changes,
-                inputs.requests.clone(),
-            )
-            .await
-            .context("cannot declare the session clock")?;
-            Some(processes::announce(&session, &keys, &inputs.process_id, cluster.peers).await?)
-        }
-        None => None,
-    };
-    let directory = Directory::new(&inputs.process_id, keys.clone());
-    let watcher = directory.clone();
+    if let Some(cluster) = inputs.cluster {
+        session_clock::declare(
+            &session,
+            &keys,
+            &inputs.process_id,
+            cluster.clock,
+            cluster.changes,
+            inputs.requests.clone(),
+        )
+        .await
+        .context("cannot declare the session clock")?;
+        processes::watch_peers(&session, &keys, &inputs.process_id, cluster.peers).await?;
+    }
+    let directory = Directory::new(&inputs.process_id);
+    watch_directory(&session, &keys, &directory, &runtime).await?;
+    let list = OwnList::new(&inputs.process_id);
+    let own_key = KeyExpr::try_from(keys.directory(&inputs.process_id))
+        .map_err(anyhow::Error::from_boxed)
+        .context("the process id in a key")?;
+    let answerer = list.answerer(own_key.clone());
     session
-        .liveliness()
-        .declare_subscriber(keys.all_owners())
-        .history(true)
-        .callback(move |sample| watcher.on_change(&sample))
+        .declare_queryable(own_key)
+        .callback(move |query| answerer.on_query(query))
         .background()
         .await
         .map_err(anyhow::Error::from_boxed)
-        .context("cannot watch the ship owners")?;
+        .context("cannot declare the process's directory queryable")?;
+    let process_token = processes::declare_token(&session, &keys, &inputs.process_id).await?;
     let helm = Arc::new(HelmInput {
         keys: keys.clone(),
         session: session.clone(),
@@ -171,7 +176,8 @@ pub async fn start_on(
     let publishing = Publishing::new(
         session.clone(),
         keys.clone(),
-        &inputs.process_id,
+        list,
+        directory.clone(),
         DECLARE_BUDGET,
         settings.per_ship_state_keys,
     );
@@ -188,4 +194,86 @@ pub async fn start_on(
         publishing,
     );
     Ok((Box::new(ZenohSink::new(frames)), handle))
+}
+
+/// Feeds `directory` with every process's list of ships: the lists put from now on, those
+/// of the processes already running (a get), and the end of a process's list when its
+/// token vanishes. A process that restarts under the same id may announce itself before
+/// its old token's lease runs out, so a vanished token is followed by a get for the
+/// process's list, which a live process answers.
+async fn watch_directory(
+    session: &Session,
+    keys: &Keys,
+    directory: &Directory,
+    runtime: &tokio::runtime::Handle,
+) -> anyhow::Result<()> {
+    let watcher = directory.clone();
+    session
+        .declare_subscriber(keys.all_directories())
+        .callback(move |sample| take_list(&watcher, &sample))
+        .background()
+        .await
+        .map_err(anyhow::Error::from_boxed)
+        .context("cannot watch the processes' lists of ships")?;
+    let watcher = directory.clone();
+    let (asker, keys_for_gone, spawner) = (session.clone(), keys.clone(), runtime.clone());
+    session
+        .liveliness()
+        .declare_subscriber(keys.all_processes())
+        .callback(move |sample| {
+            if sample.kind() != SampleKind::Delete {
+                return;
+            }
+            let Some(process) = keys_for_gone.process_of(sample.key_expr().as_str()) else {
+                return;
+            };
+            watcher.on_process_gone(process);
+            spawner.spawn(ask_lists(
+                asker.clone(),
+                keys_for_gone.directory(process),
+                watcher.clone(),
+            ));
+        })
+        .background()
+        .await
+        .map_err(anyhow::Error::from_boxed)
+        .context("cannot watch the session's processes")?;
+    runtime.spawn(ask_lists(
+        session.clone(),
+        keys.all_directories(),
+        directory.clone(),
+    ));
+    Ok(())
+}
+
+/// Gets the lists on `key` into `directory`.
+async fn ask_lists(session: Session, key: String, directory: Directory) {
+    let replies = match session
+        .get(&key)
+        .consolidation(ConsolidationMode::None)
+        .await
+    {
+        Ok(replies) => replies,
+        Err(e) => {
+            tracing::warn!(%key, "cannot ask for the processes' lists of ships: {e}");
+            return;
+        }
+    };
+    while let Ok(reply) = replies.recv_async().await {
+        if let Ok(sample) = reply.result() {
+            take_list(&directory, sample);
+        }
+    }
+}
+
+fn take_list(directory: &Directory, sample: &Sample) {
+    match serde_json::from_slice::<client_proto::ShipDirectory>(&sample.payload().to_bytes()) {
+        Ok(list) => {
+            directory.on_list(list);
+        }
+        Err(e) => tracing::warn!(
+            key = %sample.key_expr(),
+            "a list of ships that is not a ShipDirectory: {e}"
+        ),
+    }
 }

@@ -5,9 +5,8 @@
 //! in another process to receive every state over Zenoh (per-ship state keys for the
 //! first `--per-ship-state-keys` ships, the fleet key for the rest), and waits until that
 //! subscriber has received a state of every ship (with `--wait-presence`, also seen every
-//! ship's liveliness token: they are declared within a time budget per frame, so a large
-//! fleet's presence comes online over many ticks, and that CPU falls in the window
-//! otherwise; `presence_ready_s` says when it came). After `--warmup` seconds more it measures a window of
+//! ship in the processes' lists on `{prefix}/directory/*`; `presence_ready_s` says when
+//! they were). After `--warmup` seconds more it measures a window of
 //! `--seconds`: tick lateness (the loop's own histogram), states recorded (the recorder's
 //! frames written, from `/health`) and received (the subscriber's count), CPU and memory
 //! of this process (server and bench; the subscriber's CPU is reported apart), RSS sampled
@@ -84,8 +83,8 @@ pub struct RunOptions {
     /// the rest batched on the fleet key.
     #[arg(long, value_name = "N", default_value_t = 1000)]
     pub per_ship_state_keys: usize,
-    /// Also wait (up to --ready-timeout) for every ship's liveliness token before the
-    /// window, so that declaring them is not measured in it.
+    /// Also wait (up to --ready-timeout) for every ship to be in the processes' lists of
+    /// ships (`{prefix}/directory/*`) before the window.
     #[arg(long)]
     pub wait_presence: bool,
     /// The server's `[session.contacts] cpa_range_m`, in nautical miles (default: the
@@ -141,11 +140,11 @@ pub struct ServerFigures {
     /// From the start until the subscriber had received a state of every ship; `null`
     /// if it had not by `--ready-timeout` (the window was measured anyway).
     pub subscriber_ready_s: Option<f64>,
-    /// From the start until the subscriber saw every ship's liveliness token (the
-    /// publishing task declares them within a time budget per frame), if it did by the
-    /// window's end; the window starts after it only with `--wait-presence`.
+    /// From the start until the subscriber saw every ship in the processes' lists of
+    /// ships (`{prefix}/directory/*`), if it did by the window's end; the window starts
+    /// after it only with `--wait-presence`.
     pub presence_ready_s: Option<f64>,
-    /// Ships whose token the subscriber saw by the end of the window.
+    /// Ships in the processes' lists the subscriber held at the end of the window.
     pub subscriber_ships_alive: i64,
     /// Distinct ships the subscriber had received a state of by the end of the window.
     pub subscriber_ships_seen: u64,

@@ -6,21 +6,22 @@
 //! `{prefix}/fleet/state`, many) and prints one JSON line every `--report-ms`:
 //! `{"t_s", "received", "distinct", "fleet_samples", "bad_samples", "alive"}` (time since
 //! it subscribed, states received, distinct ships seen, fleet samples, samples that were
-//! not the JSON expected, ships whose liveliness token `{prefix}/ships/{id}` is up). A fleet sample is parsed to count its states, as any client would
+//! not the JSON expected, ships listed as present by the processes' lists on
+//! `{prefix}/directory/*`). A fleet sample is parsed to count its states, as any client would
 //! have to; counting ships costs a set insertion per state, so it stops once `--expect`
 //! ships have been seen. It exits when its standard input closes, so it never outlives the
 //! bench that spawned it.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::io::{Read, Write};
 use std::sync::atomic::{AtomicBool, AtomicI64, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use anyhow::Context;
+use client_proto::ShipDirectory;
 use serde::de::IgnoredAny;
 use serde::Deserialize;
-use zenoh::sample::SampleKind;
 
 use crate::zenoh_io::{zenoh_config, Keys, ZenohSettings};
 
@@ -48,6 +49,8 @@ struct Counts {
     alive: AtomicI64,
     all_seen: AtomicBool,
     ids: Mutex<HashSet<String>>,
+    /// Each process's latest list: its version and how many ships it lists.
+    lists: Mutex<HashMap<String, (u64, usize)>>,
 }
 
 impl Counts {
@@ -82,6 +85,24 @@ impl Counts {
                 }
             }
             Err(_) => self.bad(),
+        }
+    }
+
+    /// A process's list of ships (put, or a get's reply): `alive` is the ships of every
+    /// process's latest list.
+    fn list(&self, payload: &[u8]) {
+        let Ok(list) = serde_json::from_slice::<ShipDirectory>(payload) else {
+            return self.bad();
+        };
+        if let Ok(mut lists) = self.lists.lock() {
+            let newer = lists
+                .get(&list.process)
+                .is_none_or(|(version, _)| *version < list.version);
+            if newer {
+                lists.insert(list.process, (list.version, list.ships.len()));
+                let alive: usize = lists.values().map(|(_, n)| n).sum();
+                self.alive.store(alive as i64, Ordering::Relaxed);
+            }
         }
     }
 
@@ -147,28 +168,27 @@ async fn subscribe(args: SubscriberArgs) -> anyhow::Result<()> {
         .callback(move |sample| sink.fleet(&sample.payload().to_bytes(), expect))
         .await
         .map_err(anyhow::Error::from_boxed)?;
-    // The tokens on a session of their own: in the session that receives the states, the
-    // 20 000 token resources under `ships/` would be matched against every per-ship
-    // sample it routes (zenoh scans a node's children), which cut what it received by
-    // three quarters in a 2 000-ship run.
+    // The lists on a session of their own, as the tokens were (`docs/zenoh.md`: a session
+    // that also holds every ship's token matches every per-ship sample against them).
     let presence = zenoh::open(zenoh_config(&settings)?)
         .await
         .map_err(anyhow::Error::from_boxed)
         .with_context(|| format!("cannot connect to {}", args.connect))?;
     let sink = counts.clone();
     let _presence = presence
-        .liveliness()
-        .declare_subscriber(keys.all_ships())
-        .history(true)
-        .callback(move |sample| {
-            let change = match sample.kind() {
-                SampleKind::Put => 1,
-                SampleKind::Delete => -1,
-            };
-            sink.alive.fetch_add(change, Ordering::Relaxed);
-        })
+        .declare_subscriber(keys.all_directories())
+        .callback(move |sample| sink.list(&sample.payload().to_bytes()))
         .await
         .map_err(anyhow::Error::from_boxed)?;
+    let replies = presence
+        .get(keys.all_directories())
+        .await
+        .map_err(anyhow::Error::from_boxed)?;
+    while let Ok(reply) = replies.recv_async().await {
+        if let Ok(sample) = reply.result() {
+            counts.list(&sample.payload().to_bytes());
+        }
+    }
     let start = Instant::now();
     let closed = Arc::new(AtomicBool::new(false));
     let watcher = closed.clone();
