@@ -11,6 +11,7 @@ mod chart;
 mod cluster;
 mod environment;
 mod events;
+pub mod fleet_frame;
 mod service;
 mod stations;
 mod training;

@@ -380,6 +380,58 @@ impl Harness {
     }
 }
 
+/// The binary fleet frames carry every ship's state, each field as the JSON key has it.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_binary_fleet_frames_carry_every_state_exactly() {
+    // One ship on a key of its own, two on the JSON fleet key: the frames hold all three.
+    let h = Harness::start_with(&["alpha", "bravo", "charlie"], 1).await;
+    let frames = h
+        .client
+        .declare_subscriber("wheelhouse/fleet/frame")
+        .await
+        .unwrap();
+    let per_ship = h
+        .client
+        .declare_subscriber("wheelhouse/ships/alpha/state")
+        .await
+        .unwrap();
+    let frame = within("a fleet frame", frames.recv_async()).await.unwrap();
+    assert_eq!(
+        frame.encoding(),
+        &zenoh::bytes::Encoding::APPLICATION_OCTET_STREAM
+    );
+    let frame = client_proto::fleet_frame::decode(&frame.payload().to_bytes()).unwrap();
+    assert_eq!((frame.part.first, frame.part.total), (0, 3));
+    let ids: Vec<&str> = frame.states.iter().map(|s| s.id.as_str()).collect();
+    assert_eq!(ids, ["alpha", "bravo", "charlie"]);
+    for s in &frame.states {
+        assert_eq!(s.tick, frame.part.tick);
+        assert_eq!(*s, state(&s.id, s.tick, s.seq, s.rudder_order_deg));
+    }
+    // The same tick's state of alpha on its JSON key is the frame's, field for field.
+    let tick = frame.part.tick;
+    within("alpha's state of a later frame's tick", async {
+        loop {
+            let next = frames.recv_async().await.unwrap();
+            let next = client_proto::fleet_frame::decode(&next.payload().to_bytes()).unwrap();
+            let json = loop {
+                let sample = per_ship.recv_async().await.unwrap();
+                let json: ShipState = serde_json::from_slice(&sample.payload().to_bytes()).unwrap();
+                if json.tick >= next.part.tick {
+                    break json;
+                }
+            };
+            if json.tick == next.part.tick {
+                assert_eq!(json, next.states[0]);
+                assert!(next.part.tick > tick);
+                return;
+            }
+        }
+    })
+    .await;
+    h.close().await;
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn states_are_published_every_tick_for_every_ship() {
     let h = Harness::start(&["alpha", "bravo"]).await;

@@ -46,6 +46,16 @@ pub fn zenoh_config(settings: &ZenohSettings) -> anyhow::Result<zenoh::Config> {
     )?;
     set("scouting/gossip/enabled", json(&settings.gossip_scouting))?;
     set("transport/link/protocols", json(&["tcp"]))?;
+    if !(1..=16).contains(&settings.tx_queue_batches) {
+        bail!(
+            "zenoh.tx_queue_batches: {} is not between 1 and 16",
+            settings.tx_queue_batches
+        );
+    }
+    set(
+        "transport/link/tx/queue/size/data",
+        json(&settings.tx_queue_batches),
+    )?;
     match (&settings.user, &settings.password) {
         (Some(user), Some(password)) => {
             if user.is_empty() || user.contains(':') || password.is_empty() {
@@ -199,6 +209,16 @@ mod tests {
             ..ZenohSettings::default()
         };
         assert!(zenoh_config(&bad_endpoint).is_err());
+        for batches in [0, 17] {
+            let bad_queue = ZenohSettings {
+                tx_queue_batches: batches,
+                ..ZenohSettings::default()
+            };
+            let error = format!("{:#}", zenoh_config(&bad_queue).unwrap_err());
+            assert!(error.contains("zenoh.tx_queue_batches"), "{error}");
+        }
+        let config = zenoh_config(&ZenohSettings::default()).unwrap();
+        assert_eq!(get(&config, "transport/link/tx/queue/size/data"), 16);
     }
 
     /// A file of its own for each test (they run in parallel), removed when dropped.

@@ -4,6 +4,8 @@
 //!   `per_ship_state_keys` ships (a queryable gives the latest of every ship);
 //! - `{prefix}/fleet/state`: the states of the ships beyond that, batched: each sample is
 //!   `{"tick","sim_time_s","states":[ShipState...]}` (see `fleet.rs`);
+//! - `{prefix}/fleet/frame`: every ship's state, binary, in frames of many ships (see
+//!   `fleet_frames.rs`);
 //! - `{prefix}/ships/{id}/helm`: helm orders (put, or get for an acknowledgement);
 //! - `{prefix}/ships/{id}/events`: rejected orders and other ship events;
 //! - `{prefix}/ships/{id}/cpa`: the ship's CPA/TCPA to every ship in range, each second
@@ -69,6 +71,12 @@ impl Keys {
     /// The batched states of the ships without a state key of their own.
     pub fn fleet_state(&self) -> String {
         format!("{}/fleet/state", self.prefix)
+    }
+
+    /// Every ship's state, binary (`client_proto::fleet_frame`), for subscribers of the
+    /// whole fleet.
+    pub fn fleet_frame(&self) -> String {
+        format!("{}/fleet/frame", self.prefix)
     }
 
     /// The session's environment (wind, gusts, current).

@@ -20,6 +20,7 @@ mod credential;
 mod directory;
 mod environment;
 mod fleet;
+mod fleet_frames;
 mod forward;
 mod handle;
 mod helm;
@@ -80,6 +81,10 @@ pub struct ZenohSettings {
     /// the states of the others are batched on `{prefix}/fleet/state`. 0 puts every ship
     /// on the fleet key.
     pub per_ship_state_keys: usize,
+    /// Batches (64 KiB each) of each link's transmission queue for data, 1 to 16
+    /// (zenoh's `transport/link/tx/queue/size/data`, whose default is 2): a tick's burst
+    /// of states waits there for the socket instead of being dropped.
+    pub tx_queue_batches: u8,
 }
 
 impl Default for ZenohSettings {
@@ -97,6 +102,7 @@ impl Default for ZenohSettings {
             dictionary_file: None,
             config_file: None,
             per_ship_state_keys: 1000,
+            tx_queue_batches: 16,
         }
     }
 }

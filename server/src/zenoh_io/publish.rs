@@ -26,6 +26,7 @@ use zenoh::Session;
 
 use super::directory::Directory;
 use super::fleet::FleetSample;
+use super::fleet_frames::FleetFrames;
 use super::keys::Keys;
 use super::own_list::OwnList;
 use super::presence::Presence;
@@ -49,6 +50,8 @@ pub struct Publishing {
     pending: VecDeque<String>,
     buf: Vec<u8>,
     fleet: FleetSample,
+    /// Every state again, binary, while someone subscribes (declared on the first frame).
+    frames: Option<FleetFrames>,
     /// More frames were queued when this one was taken: declare presence sparingly.
     behind: bool,
     /// The declared `{prefix}/ships/{id}/cpa` keys: a put on an undeclared key is matched
@@ -79,6 +82,7 @@ impl Publishing {
             pending: VecDeque::new(),
             buf: Vec::with_capacity(1024),
             fleet: FleetSample::default(),
+            frames: None,
             behind: false,
             cpa_keys: HashMap::new(),
         }
@@ -204,6 +208,15 @@ impl Publishing {
             }
         }
         self.put_fleet().await;
+        let frames = match &mut self.frames {
+            Some(frames) => frames,
+            None => self
+                .frames
+                .insert(FleetFrames::declare(&self.session, &self.keys).await),
+        };
+        frames
+            .publish(frame.tick, frame.sim_time_s, &frame.states)
+            .await;
     }
 
     /// Sends the open fleet sample, if any.

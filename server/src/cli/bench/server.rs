@@ -100,6 +100,11 @@ pub struct RunOptions {
     /// or none), to measure what each costs.
     #[arg(long, value_name = "C", default_value = "zstd")]
     pub compression: String,
+    /// How the subscriber receives the fleet: `binary` (every state from the binary
+    /// fleet frames, `{prefix}/fleet/frame`) or `json` (the per-ship state keys and the
+    /// JSON fleet key, as a JSON client would).
+    #[arg(long, value_name = "ENCODING", default_value = "binary", value_parser = ["binary", "json"])]
+    pub subscribe: String,
 }
 
 /// The figures of one server run; the field names are the JSON keys.
@@ -126,6 +131,8 @@ pub struct ServerFigures {
     pub rss_mb_last_quarter: f64,
     /// The server's `per_ship_state_keys` in this run.
     pub per_ship_state_keys: usize,
+    /// What the subscriber received the states as (`--subscribe`).
+    pub subscribe: String,
     /// Received ÷ produced (ships × ticks per second): 1 when the subscriber got every
     /// state.
     pub states_received_ratio: f64,
@@ -348,11 +355,12 @@ struct Subscriber {
 }
 
 impl Subscriber {
-    fn spawn(endpoint: &str, expect: usize) -> anyhow::Result<Self> {
+    fn spawn(endpoint: &str, expect: usize, encoding: &str) -> anyhow::Result<Self> {
         let exe = std::env::current_exe().context("cannot find this executable")?;
         let mut child = Command::new(exe)
             .args(["bench", "subscriber", "--connect", endpoint, "--expect"])
             .arg(expect.to_string())
+            .args(["--encoding", encoding])
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
@@ -506,7 +514,7 @@ async fn measure(
     let http = server.http_addr;
     let stats = server.stats();
     let result = async {
-        let mut sub = Subscriber::spawn(&endpoint, ships)?;
+        let mut sub = Subscriber::spawn(&endpoint, ships, &options.subscribe)?;
         let ready_by = t0 + Duration::from_secs_f64(options.ready_timeout);
         let mut subscriber_ready_s = None;
         let mut presence_ready_s = None;
@@ -591,6 +599,7 @@ async fn measure(
             rss_mb_first_quarter: r3(rss.first_quarter),
             rss_mb_last_quarter: r3(rss.last_quarter),
             per_ship_state_keys: options.per_ship_state_keys,
+            subscribe: options.subscribe.clone(),
             states_received_ratio: r3(
                 received_per_s / (ticks_run as f64 * ships as f64 / wall).max(f64::MIN_POSITIVE)
             ),

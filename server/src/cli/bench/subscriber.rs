@@ -38,6 +38,10 @@ pub struct SubscriberArgs {
     pub expect: u64,
     #[arg(long, value_name = "MS", default_value_t = 100)]
     pub report_ms: u64,
+    /// `binary`: every state from the binary fleet frames on `{prefix}/fleet/frame`;
+    /// `json`: from the JSON keys, per ship and batched.
+    #[arg(long, value_name = "ENCODING", default_value = "binary", value_parser = ["binary", "json"])]
+    pub encoding: String,
 }
 
 #[derive(Default)]
@@ -106,6 +110,22 @@ impl Counts {
         }
     }
 
+    /// A binary fleet frame: decoded whole, as a client would, its states counted.
+    fn frame(&self, payload: &[u8], expect: u64) {
+        self.fleet_samples.fetch_add(1, Ordering::Relaxed);
+        match client_proto::fleet_frame::decode(payload) {
+            Ok(frame) => {
+                self.add(frame.states.len());
+                if !self.all_seen.load(Ordering::Relaxed) {
+                    for s in &frame.states {
+                        self.saw(&s.id, expect);
+                    }
+                }
+            }
+            Err(_) => self.bad(),
+        }
+    }
+
     fn add(&self, states: usize) {
         self.received.fetch_add(states as u64, Ordering::Relaxed);
     }
@@ -148,26 +168,19 @@ async fn subscribe(args: SubscriberArgs) -> anyhow::Result<()> {
         .with_context(|| format!("cannot connect to {}", args.connect))?;
     let counts = Arc::new(Counts::default());
     let expect = args.expect;
-    let sink = counts.clone();
-    let _per_ship = session
-        .declare_subscriber(keys.all_states())
-        .callback(move |sample| {
-            sink.add(1);
-            if sink.all_seen.load(Ordering::Relaxed) {
-                return;
-            }
-            // `{prefix}/ships/{id}/state`: the id is the next-to-last chunk.
-            let id = sample.key_expr().as_str().rsplit('/').nth(1).unwrap_or("");
-            sink.saw(id, expect);
-        })
-        .await
-        .map_err(anyhow::Error::from_boxed)?;
-    let sink = counts.clone();
-    let _fleet = session
-        .declare_subscriber(keys.fleet_state())
-        .callback(move |sample| sink.fleet(&sample.payload().to_bytes(), expect))
-        .await
-        .map_err(anyhow::Error::from_boxed)?;
+    let mut subscribers = Vec::new();
+    if args.encoding == "binary" {
+        let sink = counts.clone();
+        let frames = session
+            .declare_subscriber(keys.fleet_frame())
+            .callback(move |sample| sink.frame(&sample.payload().to_bytes(), expect))
+            .await
+            .map_err(anyhow::Error::from_boxed)?;
+        subscribers.push(frames);
+    } else {
+        subscribers.extend(json_subscribers(&session, &keys, &counts, expect).await?);
+    }
+
     // The lists on a session of their own, as the tokens were (`docs/zenoh.md`: a session
     // that also holds every ship's token matches every per-ship sample against them).
     let presence = zenoh::open(zenoh_config(&settings)?)
@@ -217,10 +230,39 @@ async fn subscribe(args: SubscriberArgs) -> anyhow::Result<()> {
             break; // The bench has gone.
         }
     }
-    drop(_per_ship);
-    drop(_fleet);
+    drop(subscribers);
     drop(_presence);
     let _ = presence.close().await;
     let _ = session.close().await;
     Ok(())
+}
+
+/// The per-ship state keys (one state a sample) and the JSON fleet key (many).
+async fn json_subscribers(
+    session: &zenoh::Session,
+    keys: &Keys,
+    counts: &Arc<Counts>,
+    expect: u64,
+) -> anyhow::Result<Vec<zenoh::pubsub::Subscriber<()>>> {
+    let sink = counts.clone();
+    let per_ship = session
+        .declare_subscriber(keys.all_states())
+        .callback(move |sample| {
+            sink.add(1);
+            if sink.all_seen.load(Ordering::Relaxed) {
+                return;
+            }
+            // `{prefix}/ships/{id}/state`: the id is the next-to-last chunk.
+            let id = sample.key_expr().as_str().rsplit('/').nth(1).unwrap_or("");
+            sink.saw(id, expect);
+        })
+        .await
+        .map_err(anyhow::Error::from_boxed)?;
+    let sink = counts.clone();
+    let fleet = session
+        .declare_subscriber(keys.fleet_state())
+        .callback(move |sample| sink.fleet(&sample.payload().to_bytes(), expect))
+        .await
+        .map_err(anyhow::Error::from_boxed)?;
+    Ok(vec![per_ship, fleet])
 }
