@@ -191,13 +191,17 @@ impl Publishing {
         }
     }
 
-    /// Every state once: on its ship's own key, or in one of the tick's fleet samples.
+    /// Every state once: on its ship's own key, or in one of the tick's fleet samples
+    /// (while someone subscribes to them); and every state again in the binary frames
+    /// (likewise).
     async fn publish_states(&mut self, frame: &TickFrame) {
+        let fleet_wanted = self.state_keys.fleet_wanted(&self.session).await;
         for (i, state) in frame.states.iter().enumerate() {
             match self.state_keys.route(&self.session, &state.id).await {
                 Route::Own(key) => {
                     put(&self.session, key, frame.state_json(i), &state.id).await;
                 }
+                Route::Fleet if !fleet_wanted => {}
                 Route::Fleet => {
                     self.fleet
                         .push(frame.tick, frame.sim_time_s, frame.state_json(i));
@@ -221,16 +225,13 @@ impl Publishing {
 
     /// Sends the open fleet sample, if any.
     async fn put_fleet(&mut self) {
-        let key = match self.state_keys.fleet(&self.session).await {
-            Ok(key) => key,
-            Err(e) => {
-                tracing::error!("cannot make the fleet state key: {e}");
-                let _ = self.fleet.finish();
-                return;
-            }
+        let Some(payload) = self.fleet.finish() else {
+            return;
         };
-        if let Some(payload) = self.fleet.finish() {
-            put(&self.session, key, payload, "fleet").await;
+        if let Some(publisher) = self.state_keys.fleet(&self.session).await {
+            if let Err(e) = publisher.put(payload).await {
+                tracing::warn!("cannot publish a fleet sample: {e}");
+            }
         }
     }
 

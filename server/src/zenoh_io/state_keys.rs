@@ -15,7 +15,10 @@
 
 use std::collections::{HashMap, HashSet};
 
+use zenoh::bytes::Encoding;
 use zenoh::key_expr::KeyExpr;
+use zenoh::pubsub::Publisher;
+use zenoh::qos::CongestionControl;
 use zenoh::Session;
 
 use super::keys::Keys;
@@ -32,7 +35,9 @@ pub struct StateKeys {
     own: HashMap<String, KeyExpr<'static>>,
     /// Ships whose own key could not be declared: on the fleet key, not retried.
     refused: HashSet<String>,
-    fleet: Option<KeyExpr<'static>>,
+    /// `{prefix}/fleet/state`'s publisher, declared on first use; `Err` once declaring
+    /// it failed (logged once).
+    fleet: Option<Result<Publisher<'static>, ()>>,
 }
 
 impl StateKeys {
@@ -74,20 +79,31 @@ impl StateKeys {
         }
     }
 
-    /// `{prefix}/fleet/state`, declared on first use (undeclared if that fails: it still
-    /// works, only without the cached route).
-    pub async fn fleet(&mut self, session: &Session) -> zenoh::Result<KeyExpr<'static>> {
-        if let Some(key) = &self.fleet {
-            return Ok(key.clone());
+    /// The publisher of `{prefix}/fleet/state`, declared on first use; `None` if that
+    /// failed. A publisher, not a put on a declared key, for its matching status: the fleet
+    /// samples are made only while someone subscribes (at 20 000 ships they are 11 MB of
+    /// copies a tick).
+    pub async fn fleet(&mut self, session: &Session) -> Option<&Publisher<'static>> {
+        if self.fleet.is_none() {
+            let declared = session
+                .declare_publisher(self.keys.fleet_state())
+                .congestion_control(CongestionControl::Drop)
+                .encoding(Encoding::APPLICATION_JSON)
+                .await
+                .map_err(|e| tracing::error!("cannot declare the fleet state publisher: {e}"));
+            self.fleet = Some(declared);
         }
-        let key = match session.declare_keyexpr(self.keys.fleet_state()).await {
-            Ok(key) => key,
-            Err(e) => {
-                tracing::warn!("cannot declare the fleet state key: {e}");
-                KeyExpr::try_from(self.keys.fleet_state())?
-            }
-        };
-        self.fleet = Some(key.clone());
-        Ok(key)
+        self.fleet.as_ref().and_then(|p| p.as_ref().ok())
+    }
+
+    /// Whether a subscriber matches `{prefix}/fleet/state`.
+    pub async fn fleet_wanted(&mut self, session: &Session) -> bool {
+        match self.fleet(session).await {
+            Some(publisher) => publisher
+                .matching_status()
+                .await
+                .is_ok_and(|m| m.matching()),
+            None => false,
+        }
     }
 }
