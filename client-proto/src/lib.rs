@@ -13,6 +13,7 @@ mod environment;
 mod events;
 pub mod fleet_frame;
 mod service;
+mod state_json;
 mod stations;
 mod training;
 pub use chart::{

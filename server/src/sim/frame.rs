@@ -73,7 +73,7 @@ impl TickFrame {
             let start = Instant::now();
             let mut e = Encoded::take();
             for state in &self.states {
-                serde_json::to_writer(&mut e.bytes, state).expect("states serialise");
+                state.write_json(&mut e.bytes);
                 e.ends.push(e.bytes.len());
             }
             *spent = start.elapsed();
