@@ -17,10 +17,7 @@ impl ShipState {
         text(out, &self.id);
         out.extend_from_slice(b",\"model\":");
         text(out, &self.model);
-        for (key, value) in [
-            (&b",\"tick\":"[..], self.tick),
-            (b",\"seq\":", self.seq),
-        ] {
+        for (key, value) in [(&b",\"tick\":"[..], self.tick), (b",\"seq\":", self.seq)] {
             out.extend_from_slice(key);
             integer(out, value);
         }
@@ -42,8 +39,14 @@ impl ShipState {
             (b",\"cog_deg\":", self.cog_deg),
             (b",\"drift_deg\":", self.drift_deg),
             (b",\"stw_kn\":", self.stw_kn),
-            (b",\"apparent_wind_speed_mps\":", self.apparent_wind_speed_mps),
-            (b",\"apparent_wind_angle_deg\":", self.apparent_wind_angle_deg),
+            (
+                b",\"apparent_wind_speed_mps\":",
+                self.apparent_wind_speed_mps,
+            ),
+            (
+                b",\"apparent_wind_angle_deg\":",
+                self.apparent_wind_angle_deg,
+            ),
             (b",\"rudder_deg\":", self.rudder_deg),
             (b",\"rudder_order_deg\":", self.rudder_order_deg),
             (b",\"rps\":", self.rps),
@@ -72,7 +75,9 @@ impl ShipState {
 
 fn text(out: &mut Vec<u8>, s: &str) {
     // Ship ids and model names are plain: no byte that JSON escapes.
-    if s.bytes().all(|b| b >= 0x20 && b != b'"' && b != b'\\' && b < 0x7f) {
+    if s.bytes()
+        .all(|b| b >= 0x20 && b != b'"' && b != b'\\' && b < 0x7f)
+    {
         out.push(b'"');
         out.extend_from_slice(s.as_bytes());
         out.push(b'"');
@@ -108,7 +113,8 @@ mod tests {
         fn number(&mut self) -> f64 {
             match self.next() % 8 {
                 0 => f64::from_bits(self.next()), // any bits: NaNs, infinities, subnormals
-                1 => [0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN][self.next() as usize % 5],
+                1 => [0.0, -0.0, f64::INFINITY, f64::NEG_INFINITY, f64::NAN]
+                    [self.next() as usize % 5],
                 2 => (self.next() % 1000) as f64,
                 3 => 1e-300 * (self.next() % 100) as f64,
                 _ => (self.next() as f64 / u64::MAX as f64 - 0.5) * 1e4,
@@ -119,7 +125,13 @@ mod tests {
     #[test]
     fn the_json_is_what_serde_writes() {
         let mut bits = Bits(0x9E37_79B9_7F4A_7C15);
-        let models = ["kvlcc2", "esso-osaka-3m", "a \"quoted\" model", "tab\there", "ünï"];
+        let models = [
+            "kvlcc2",
+            "esso-osaka-3m",
+            "a \"quoted\" model",
+            "tab\there",
+            "ünï",
+        ];
         let mut out = Vec::new();
         for i in 0..5000u64 {
             let mut s = ShipState {
