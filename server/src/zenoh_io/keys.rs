@@ -95,11 +95,6 @@ impl Keys {
         format!("{}/ships/*/helm", self.prefix)
     }
 
-    /// Every ship's liveliness token: what a watcher of the fleet's presence subscribes to.
-    pub fn all_ships(&self) -> String {
-        format!("{}/ships/*", self.prefix)
-    }
-
     /// The list of ships process `process` simulates.
     pub fn directory(&self, process: &str) -> String {
         format!("{}/directory/{process}", self.prefix)
