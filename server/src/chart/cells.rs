@@ -46,6 +46,10 @@ pub(super) struct Cells {
     per_m: f64,
     rows: usize,
     cols: usize,
+    /// The same as floats, for the in-grid test every ship makes every tick (a `usize`
+    /// to `f64` conversion is several instructions on x86-64).
+    rows_f: f64,
+    cols_f: f64,
     cells: Vec<u16>,
     answers: Vec<Depth>,
     clear: Vec<u16>,
@@ -186,6 +190,8 @@ impl Cells {
             per_m: 1.0 / size_m,
             rows,
             cols,
+            rows_f: rows as f64,
+            cols_f: cols as f64,
             cells,
             answers,
             clear,
@@ -209,9 +215,11 @@ impl Cells {
         let (i, j) = ((p[0] - self.n0) * self.per_m, (p[1] - self.e0) * self.per_m);
         // In the grid (which a NaN is not), truncation is the floor; the bounds are
         // compared as floats, which costs less than a saturating cast (every ship, every
-        // tick), and the grid's sides are small integers, exact as floats.
-        if i >= 0.0 && j >= 0.0 && i < self.rows as f64 && j < self.cols as f64 {
-            let k = (i as usize * self.cols + j as usize) as u32;
+        // tick), and the grid's sides are small integers, exact as floats. Within them
+        // the cast to `i32` (at most `MAX_SIDE + 2`) is exact, and cheaper than one to
+        // `usize`, which x86-64 has no instruction for.
+        if i >= 0.0 && j >= 0.0 && i < self.rows_f && j < self.cols_f {
+            let k = (i as i32 as usize * self.cols + j as i32 as usize) as u32;
             if memo.cell != k {
                 *memo = Sounding {
                     cell: k,
