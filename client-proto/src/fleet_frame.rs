@@ -64,35 +64,38 @@ pub const F64_COLUMNS: [&str; 21] = [
     "autopilot_heading_deg",
 ];
 
-fn u64s(s: &ShipState) -> [u64; 3] {
-    [s.tick, s.seq, s.wall_time_unix_ms]
-}
-
-fn f64s(s: &ShipState) -> [f64; 21] {
+/// A ship's u64 and f64 columns, in order, the f64s as their bits.
+fn words(s: &ShipState) -> [u64; WORDS] {
     [
-        s.sim_time_s,
-        s.lat_deg,
-        s.lon_deg,
-        s.x_m,
-        s.y_m,
-        s.heading_deg,
-        s.u_mps,
-        s.v_mps,
-        s.r_degps,
-        s.speed_mps,
-        s.sog_kn,
-        s.cog_deg,
-        s.drift_deg,
-        s.stw_kn,
-        s.apparent_wind_speed_mps,
-        s.apparent_wind_angle_deg,
-        s.rudder_deg,
-        s.rudder_order_deg,
-        s.rps,
-        s.rps_order,
-        s.autopilot.heading_deg.unwrap_or(0.0),
+        s.tick,
+        s.seq,
+        s.wall_time_unix_ms,
+        s.sim_time_s.to_bits(),
+        s.lat_deg.to_bits(),
+        s.lon_deg.to_bits(),
+        s.x_m.to_bits(),
+        s.y_m.to_bits(),
+        s.heading_deg.to_bits(),
+        s.u_mps.to_bits(),
+        s.v_mps.to_bits(),
+        s.r_degps.to_bits(),
+        s.speed_mps.to_bits(),
+        s.sog_kn.to_bits(),
+        s.cog_deg.to_bits(),
+        s.drift_deg.to_bits(),
+        s.stw_kn.to_bits(),
+        s.apparent_wind_speed_mps.to_bits(),
+        s.apparent_wind_angle_deg.to_bits(),
+        s.rudder_deg.to_bits(),
+        s.rudder_order_deg.to_bits(),
+        s.rps.to_bits(),
+        s.rps_order.to_bits(),
+        s.autopilot.heading_deg.unwrap_or(0.0).to_bits(),
     ]
 }
+
+/// The 8-byte columns of a frame.
+const WORDS: usize = U64_COLUMNS.len() + F64_COLUMNS.len();
 
 /// Where a frame's ships sit among the tick's.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -129,28 +132,22 @@ pub fn encode(part: FramePart, states: &[ShipState], out: &mut Vec<u8>) {
     let strings = (out.len() - HEADER) as u32;
     out[36..40].copy_from_slice(&strings.to_le_bytes());
     out.resize(out.len().next_multiple_of(8), 0);
-    out.reserve(n * (8 * (U64_COLUMNS.len() + F64_COLUMNS.len()) + 2));
-    for column in 0..U64_COLUMNS.len() {
-        for s in states {
-            out.extend_from_slice(&u64s(s)[column].to_le_bytes());
+    // One pass over the ships, each writing its row of every column in place.
+    let columns = out.len();
+    out.resize(columns + n * (8 * WORDS + 2), 0);
+    let (words_out, bytes_out) = out[columns..].split_at_mut(8 * WORDS * n);
+    for (i, s) in states.iter().enumerate() {
+        for (column, word) in words(s).into_iter().enumerate() {
+            let at = 8 * (column * n + i);
+            words_out[at..at + 8].copy_from_slice(&word.to_le_bytes());
         }
-    }
-    for column in 0..F64_COLUMNS.len() {
-        for s in states {
-            out.extend_from_slice(&f64s(s)[column].to_le_bytes());
-        }
-    }
-    for s in states {
-        out.push(match s.status {
+        bytes_out[i] = match s.status {
             ShipStatus::Ok => 0,
             ShipStatus::Frozen => 1,
             ShipStatus::Aground => 2,
-        });
-    }
-    for s in states {
-        out.push(
-            u8::from(s.autopilot.engaged) | (u8::from(s.autopilot.heading_deg.is_some()) << 1),
-        );
+        };
+        bytes_out[n + i] =
+            u8::from(s.autopilot.engaged) | (u8::from(s.autopilot.heading_deg.is_some()) << 1);
     }
 }
 
@@ -203,9 +200,8 @@ pub fn decode(bytes: &[u8]) -> Result<FleetFrame, FrameError> {
         .filter(|end| *end <= bytes.len())
         .ok_or_else(|| bad("the strings run past the end"))?;
     let columns = strings_end.next_multiple_of(8);
-    let words = U64_COLUMNS.len() + F64_COLUMNS.len();
     let expected = n
-        .checked_mul(8 * words + 2)
+        .checked_mul(8 * WORDS + 2)
         .and_then(|c| c.checked_add(columns))
         .ok_or_else(|| bad("too many ships"))?;
     if bytes.len() != expected {
@@ -235,7 +231,7 @@ pub fn decode(bytes: &[u8]) -> Result<FleetFrame, FrameError> {
         states.push(ShipState::at_rest(&id, &model));
     }
     let word = |column: usize, i: usize| u64_at(columns + 8 * (column * n + i));
-    let bytes_at = columns + 8 * words * n;
+    let bytes_at = columns + 8 * WORDS * n;
     for (i, s) in states.iter_mut().enumerate() {
         let f = |column: usize| f64::from_bits(word(U64_COLUMNS.len() + column, i));
         s.tick = word(0, i);
