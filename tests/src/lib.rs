@@ -128,6 +128,22 @@ pub fn run(args: &[&str]) -> (bool, String) {
     (out.status.success(), text)
 }
 
+/// Whether python3 with the `zenoh` module (`.ci/run` installs `eclipse-zenoh==1.10.2`) is
+/// here; `Err` says what is missing.
+pub fn python_with_zenoh() -> Result<(), String> {
+    let out = std::process::Command::new("python3")
+        .args(["-c", "import zenoh"])
+        .output()
+        .map_err(|e| format!("python3 cannot be run: {e}"))?;
+    if !out.status.success() {
+        return Err(format!(
+            "python3 has no zenoh module (pip install eclipse-zenoh==1.10.2): {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        ));
+    }
+    Ok(())
+}
+
 /// What a test does when a tool it needs (`why` says which, and what is wrong) is missing:
 /// with the environment variable `CI` set it fails, so that a missing install step in
 /// `.ci/run` cannot pass; elsewhere it prints why it is skipped and the test returns.

@@ -16,23 +16,9 @@ use wheelhouse_tests::free_port;
 const SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/fleet_frames.py");
 const FRAMES: u64 = 10;
 
-fn python_with_zenoh() -> Result<(), String> {
-    let out = std::process::Command::new("python3")
-        .args(["-c", "import zenoh"])
-        .output()
-        .map_err(|e| format!("python3 cannot be run: {e}"))?;
-    if !out.status.success() {
-        return Err(format!(
-            "python3 has no zenoh module (pip install eclipse-zenoh==1.10.2): {}",
-            String::from_utf8_lossy(&out.stderr).trim()
-        ));
-    }
-    Ok(())
-}
-
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_python_reader_of_the_documented_layout_gets_the_json_states() {
-    if let Err(why) = python_with_zenoh() {
+    if let Err(why) = wheelhouse_tests::python_with_zenoh() {
         return wheelhouse_tests::skip_without_tool(&format!(
             "the fleet frames example cannot be tested: {why}"
         ));

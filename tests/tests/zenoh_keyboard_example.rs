@@ -22,21 +22,6 @@ const SCRIPT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/zenoh_key
 /// Most a run of the script may take (its own waits are bounded by `--timeout 15`).
 const RUN_LIMIT: Duration = Duration::from_secs(60);
 
-/// Whether python3 with the zenoh module is here; `Err` says what is missing.
-fn python_with_zenoh() -> Result<(), String> {
-    let out = std::process::Command::new("python3")
-        .args(["-c", "import zenoh"])
-        .output()
-        .map_err(|e| format!("python3 cannot be run: {e}"))?;
-    if !out.status.success() {
-        return Err(format!(
-            "python3 has no zenoh module (pip install eclipse-zenoh==1.10.2): {}",
-            String::from_utf8_lossy(&out.stderr).trim()
-        ));
-    }
-    Ok(())
-}
-
 /// Runs the script with `args`, `stdin` piped in, and returns its output.
 async fn run(args: &[&str], stdin: &str) -> Output {
     let mut child = tokio::process::Command::new("python3")
@@ -68,7 +53,7 @@ fn shown(out: &Output) -> String {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_keyboard_client_steers_a_ship_over_zenoh() {
-    if let Err(why) = python_with_zenoh() {
+    if let Err(why) = wheelhouse_tests::python_with_zenoh() {
         return wheelhouse_tests::skip_without_tool(&format!(
             "the Zenoh keyboard example cannot be tested: {why}"
         ));

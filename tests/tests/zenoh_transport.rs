@@ -369,6 +369,18 @@ impl Harness {
         }
     }
 
+    /// Closes the server's transport, keeping the client and the fake loop to watch what
+    /// the closing sends.
+    async fn close_transport(mut self) -> (Session, FakeLoop) {
+        within(
+            "the transport to close",
+            self.handle.take().unwrap().close(),
+        )
+        .await
+        .unwrap();
+        (self.client, self.fake)
+    }
+
     async fn close(mut self) {
         within(
             "the transport to close",
@@ -652,14 +664,7 @@ async fn liveliness_tokens_follow_the_ships() {
     // Closing the transport withdraws every token.
     let handle = h.handle.as_ref().unwrap();
     assert!(!handle.zid().is_empty());
-    let Harness {
-        client,
-        fake,
-        mut handle,
-    } = h;
-    within("the transport to close", handle.take().unwrap().close())
-        .await
-        .unwrap();
+    let (client, fake) = h.close_transport().await;
     let mut gone = BTreeSet::new();
     while gone.len() < 2 {
         let (kind, id) = next_change(&presence).await;
@@ -720,14 +725,7 @@ async fn every_ship_is_in_its_process_s_list_and_the_first_have_tokens() {
     assert!(list.version > first_version);
     assert_eq!(h.lists().await, [list]);
     // Closing the transport empties the list.
-    let Harness {
-        client,
-        fake,
-        mut handle,
-    } = h;
-    within("the transport to close", handle.take().unwrap().close())
-        .await
-        .unwrap();
+    let (client, fake) = h.close_transport().await;
     let sample = within("the empty list", watcher.recv_async())
         .await
         .unwrap();

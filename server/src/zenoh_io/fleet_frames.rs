@@ -45,17 +45,17 @@ impl FleetFrames {
         }
     }
 
-    /// Publishes the tick's states, if anyone subscribes.
-    pub async fn publish(&mut self, tick: u64, sim_time_s: f64, states: &[ShipState]) {
+    /// Publishes the tick's states, if anyone subscribes; returns the frames put.
+    pub async fn publish(&mut self, tick: u64, sim_time_s: f64, states: &[ShipState]) -> usize {
         let Some(publisher) = &self.publisher else {
-            return;
+            return 0;
         };
         let matching = publisher
             .matching_status()
             .await
             .is_ok_and(|m| m.matching());
         if !matching {
-            return;
+            return 0;
         }
         let total = states.len() as u32;
         for (chunk, part) in states.chunks(FRAME_SHIPS).enumerate() {
@@ -73,5 +73,47 @@ impl FleetFrames {
                 tracing::warn!("cannot publish a fleet frame: {e}");
             }
         }
+        states.len().div_ceil(FRAME_SHIPS)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::zenoh_io::{zenoh_config, ZenohSettings};
+
+    // Zenoh refuses tokio's current-thread scheduler.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 1)]
+    async fn frames_are_made_only_while_someone_subscribes() {
+        let settings = ZenohSettings {
+            listen: vec![],
+            ..ZenohSettings::default()
+        };
+        let session = zenoh::open(zenoh_config(&settings).unwrap()).await.unwrap();
+        let keys = Keys::new("wheelhouse").unwrap();
+        let mut frames = FleetFrames::declare(&session, &keys).await;
+        let states: Vec<ShipState> = (0..FRAME_SHIPS + 1)
+            .map(|i| ShipState::at_rest(&format!("s{i}"), "kvlcc2"))
+            .collect();
+        assert_eq!(frames.publish(1, 0.1, &states).await, 0);
+        let subscriber = session
+            .declare_subscriber(keys.fleet_frame())
+            .await
+            .unwrap();
+        assert_eq!(frames.publish(2, 0.2, &states).await, 2);
+        let mut seen = 0;
+        for _ in 0..2 {
+            let sample =
+                tokio::time::timeout(std::time::Duration::from_secs(10), subscriber.recv_async())
+                    .await
+                    .expect("a frame within 10 s")
+                    .unwrap();
+            let frame = client_proto::fleet_frame::decode(&sample.payload().to_bytes()).unwrap();
+            assert_eq!(frame.part.tick, 2);
+            seen += frame.states.len();
+        }
+        assert_eq!(seen, states.len());
+        drop(subscriber);
+        session.close().await.unwrap();
     }
 }
