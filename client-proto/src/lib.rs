@@ -12,6 +12,7 @@ mod cluster;
 mod environment;
 mod events;
 pub mod fleet_frame;
+pub mod fleet_proto;
 mod service;
 mod state_json;
 mod stations;

@@ -272,6 +272,10 @@ impl ServerConfig {
             anyhow::bail!("http.body_limit_bytes: must be at least 1");
         }
         crate::http::validate_web_settings(&self.http).map_err(|e| anyhow::anyhow!("http.{e}"))?;
+        crate::recorder::fleet_protobuf_named(&self.recording.fleet_encoding)
+            .map_err(|e| anyhow::anyhow!("recording.fleet_encoding: {e}"))?;
+        crate::recorder::compression_named(&self.recording.compression)
+            .map_err(|e| anyhow::anyhow!("recording.compression: {e}"))?;
         self.limits
             .validate()
             .map_err(|e| anyhow::anyhow!("limits.{e}"))?;

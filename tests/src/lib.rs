@@ -160,6 +160,56 @@ pub fn skip_without_tool(why: &str) {
     println!("skipped (CI is not set): {why}");
 }
 
+/// `tests/node`: the Node.js packages (pinned by its `package-lock.json`) and scripts that
+/// read recordings as Foxglove does.
+pub fn node_dir() -> PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("node")
+}
+
+/// Whether node and the pinned packages are here (installing them with `npm ci` if
+/// only they are missing); `Err` says what is missing.
+fn node_ready() -> Result<(), String> {
+    use std::process::Command;
+    let version = Command::new("node")
+        .arg("--version")
+        .output()
+        .map_err(|e| format!("node cannot be run: {e}"))?;
+    if !version.status.success() {
+        return Err("node --version failed".into());
+    }
+    let dir = node_dir();
+    let installed = ["@mcap/core", "protobufjs"]
+        .iter()
+        .all(|package| dir.join("node_modules").join(package).exists());
+    if !installed {
+        let out = Command::new("npm")
+            .args(["ci", "--no-audit", "--no-fund"])
+            .current_dir(&dir)
+            .output()
+            .map_err(|e| format!("npm cannot be run: {e}"))?;
+        if !out.status.success() {
+            return Err(format!(
+                "npm ci in {} failed: {}",
+                dir.display(),
+                String::from_utf8_lossy(&out.stderr)
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `false` (and why, printed) when a test that needs node must be skipped; fails under
+/// CI ([`skip_without_tool`]).
+pub fn node_ready_or_skip() -> bool {
+    match node_ready() {
+        Ok(()) => true,
+        Err(why) => {
+            skip_without_tool(&why);
+            false
+        }
+    }
+}
+
 /// Writes a copy of the recording `src` to `dst` with `meta` applied to every metadata
 /// record and `edit` to every message (by topic; `None` leaves the message out): the
 /// tests' way to tamper with a recording. Schemas, channels and attachments are copied

@@ -18,50 +18,7 @@ use serde_json::{json, Value};
 use wheelhouse::config::ServerConfig;
 use wheelhouse::replay::Recorded;
 use wheelhouse::server;
-use wheelhouse_tests::{binary, scratch_dir};
-
-fn node_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("node")
-}
-
-/// Whether node and the pinned packages are here (installing them with `npm ci` if
-/// only they are missing); `Err` says what is missing.
-fn node_ready() -> Result<(), String> {
-    let version = Command::new("node")
-        .arg("--version")
-        .output()
-        .map_err(|e| format!("node cannot be run: {e}"))?;
-    if !version.status.success() {
-        return Err("node --version failed".into());
-    }
-    let dir = node_dir();
-    if !dir.join("node_modules/@mcap/core").exists() {
-        let out = Command::new("npm")
-            .args(["ci", "--no-audit", "--no-fund"])
-            .current_dir(&dir)
-            .output()
-            .map_err(|e| format!("npm cannot be run: {e}"))?;
-        if !out.status.success() {
-            return Err(format!(
-                "npm ci in {} failed: {}",
-                dir.display(),
-                String::from_utf8_lossy(&out.stderr)
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// `false` (and why, printed) when the test must be skipped; fails under CI.
-fn ready_or_skip() -> bool {
-    match node_ready() {
-        Ok(()) => true,
-        Err(why) => {
-            wheelhouse_tests::skip_without_tool(&why);
-            false
-        }
-    }
-}
+use wheelhouse_tests::{binary, node_dir, node_ready_or_skip as ready_or_skip, scratch_dir};
 
 /// What `McapIndexedReader` read from `path`; panics with its message if it refused.
 fn read_indexed(path: &Path) -> Value {

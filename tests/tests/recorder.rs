@@ -45,6 +45,7 @@ fn settings(dir: &Path, per_ship_channel_limit: usize) -> RecorderSettings {
         per_ship_channel_limit,
         message_indexes: true,
         roll_index_bytes: 0,
+        fleet_encoding: "protobuf".into(),
     }
 }
 
@@ -188,7 +189,31 @@ struct Read {
     sequence: u32,
     log_time: u64,
     publish_time: u64,
+    /// The channel's message encoding.
+    encoding: String,
+    /// The message as JSON: as written, or a protobuf `/fleet/state` decoded into the
+    /// shape of its JSON form.
     json: Value,
+}
+
+/// A message's content as JSON (a protobuf fleet message decoded).
+fn as_json(encoding: &str, schema: &str, data: &[u8]) -> Value {
+    if encoding == "protobuf" {
+        assert_eq!(
+            schema,
+            recorder::FLEET_STATE,
+            "only /fleet/state is protobuf"
+        );
+        let fleet = client_proto::fleet_proto::decode(data).unwrap();
+        return serde_json::json!({
+            "tick": fleet.header.tick,
+            "sim_time_s": fleet.header.sim_time_s,
+            "wall_time_unix_ms": fleet.header.wall_time_unix_ms,
+            "states": fleet.states,
+        });
+    }
+    assert_eq!(encoding, "json");
+    serde_json::from_slice(data).unwrap()
 }
 
 /// Every message of a file, in file order, and the error that stopped the reading, if any.
@@ -203,19 +228,24 @@ fn read_messages(bytes: &[u8], lenient: bool) -> (Vec<Read>, Option<String>) {
     .unwrap();
     for message in stream {
         match message {
-            Ok(m) => out.push(Read {
-                topic: m.channel.topic.clone(),
-                schema: m
+            Ok(m) => {
+                let schema = m
                     .channel
                     .schema
                     .as_ref()
                     .map(|s| s.name.clone())
-                    .unwrap_or_default(),
-                sequence: m.sequence,
-                log_time: m.log_time,
-                publish_time: m.publish_time,
-                json: serde_json::from_slice(&m.data).unwrap(),
-            }),
+                    .unwrap_or_default();
+                let encoding = m.channel.message_encoding.clone();
+                out.push(Read {
+                    topic: m.channel.topic.clone(),
+                    json: as_json(&encoding, &schema, &m.data),
+                    schema,
+                    encoding,
+                    sequence: m.sequence,
+                    log_time: m.log_time,
+                    publish_time: m.publish_time,
+                })
+            }
             Err(e) => return (out, Some(e.to_string())),
         }
     }
@@ -306,11 +336,25 @@ fn check_schema(value: &Value, schema: &Value, path: &str) -> Result<(), String>
     Ok(())
 }
 
-/// Everything a complete recording of [`script`] must hold.
+/// Everything a complete recording of [`script`] must hold, its fleet channel protobuf.
 fn check_complete_recording(bytes: &[u8], script: &Script) {
+    check_complete_recording_as(bytes, script, "protobuf")
+}
+
+/// Everything a complete recording of [`script`] must hold, its fleet channel in
+/// `fleet_encoding` (`[recording] fleet_encoding`) and every other channel JSON.
+fn check_complete_recording_as(bytes: &[u8], script: &Script, fleet_encoding: &str) {
     let (messages, error) = read_messages(bytes, false);
     assert_eq!(error, None);
     let topics = by_topic(&messages);
+    for m in &messages {
+        let expected = if m.topic == "/fleet/state" {
+            fleet_encoding
+        } else {
+            "json"
+        };
+        assert_eq!(m.encoding, expected, "{}", m.topic);
+    }
 
     // Every state of every ship, contiguous seq, once per tick of its life.
     let ships = states_per_ship(&messages);
@@ -490,6 +534,43 @@ fn recording_holds_every_state_order_and_event() {
     let bytes = std::fs::read(&path).unwrap();
     assert_eq!(report.bytes, bytes.len() as u64);
     check_complete_recording(&bytes, &script);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The fleet channel in JSON, on request, holds the same states as in protobuf; an
+/// unknown encoding is refused naming the key.
+#[test]
+fn every_fleet_encoding_reads_back() {
+    let dir = scratch_dir("recorder", "fleet-encoding");
+    let script = script();
+    let mut fleets = Vec::new();
+    for encoding in ["json", "protobuf"] {
+        let path = dir.join(format!("{encoding}.mcap"));
+        let mut settings = settings(&dir, 3);
+        settings.fleet_encoding = encoding.into();
+        let mut recording = Recording::create(&path, &settings, &info()).unwrap();
+        for frame in frames(&script) {
+            recording.write_frame(&frame).unwrap();
+        }
+        recording.finish().unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        check_complete_recording_as(&bytes, &script, encoding);
+        let (messages, _) = read_messages(&bytes, false);
+        let fleet: Vec<Value> = messages
+            .into_iter()
+            .filter(|m| m.topic == "/fleet/state")
+            .map(|m| m.json)
+            .collect();
+        fleets.push(fleet);
+    }
+    assert_eq!(fleets[0].len(), 25);
+    assert_eq!(fleets[0], fleets[1]);
+    let mut settings = settings(&dir, 3);
+    settings.fleet_encoding = "xml".into();
+    let Err(e) = Recording::create(&dir.join("x.mcap"), &settings, &info()) else {
+        panic!("fleet_encoding xml was taken");
+    };
+    assert!(format!("{e:#}").contains("fleet_encoding"), "{e:#}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -710,4 +791,160 @@ fn a_full_disk_is_an_error_not_a_panic() {
         "{error:#}"
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A double as `decode-protobuf.mjs` prints it: a number, or "-0", "NaN", "Infinity",
+/// "-Infinity".
+fn printed_f64(v: &Value) -> f64 {
+    match v {
+        Value::String(s) => match s.as_str() {
+            "-0" => -0.0,
+            "NaN" => f64::NAN,
+            "Infinity" => f64::INFINITY,
+            "-Infinity" => f64::NEG_INFINITY,
+            other => panic!("a double printed as {other:?}"),
+        },
+        other => other
+            .as_f64()
+            .unwrap_or_else(|| panic!("a double printed as {other}")),
+    }
+}
+
+/// Foxglove decodes the protobuf `/fleet/state` from the schema in the file alone:
+/// protobufjs (the library Foxglove's protobuf support is built on) reads the recorded
+/// `FileDescriptorSet` and every message, and each state it reads is the state written,
+/// every field by its JSON name, the doubles bit for bit (except NaN's payload, which
+/// JavaScript does not keep).
+#[test]
+fn the_protobuf_fleet_decodes_in_protobufjs_from_the_recorded_schema() {
+    if !wheelhouse_tests::node_ready_or_skip() {
+        return;
+    }
+    let dir = scratch_dir("recorder", "protobufjs");
+    let path = dir.join("fleet.mcap");
+    let script = script();
+    let mut frames = frames(&script);
+    // The fleet ships' values made varied: signs, zeros of both signs, the non-finite,
+    // every status and the autopilot's shapes.
+    for frame in &mut frames {
+        for s in &mut frame.states {
+            let k = s.tick as f64;
+            s.y_m = -1234.567_890_123 * k;
+            s.v_mps = if s.tick % 2 == 0 {
+                -0.0
+            } else {
+                0.1 + 1e-12 * k
+            };
+            s.r_degps = [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -3.25e-7][s.tick as usize % 4];
+            s.heading_deg = 359.999_999_999_9 - k * 1e-3;
+            s.status =
+                [ShipStatus::Ok, ShipStatus::Frozen, ShipStatus::Aground][s.tick as usize % 3];
+            s.autopilot = match s.tick % 3 {
+                0 => Default::default(),
+                1 => client_proto::AutopilotStatus {
+                    engaged: true,
+                    heading_deg: Some(123.456 + k),
+                },
+                _ => client_proto::AutopilotStatus {
+                    engaged: false,
+                    heading_deg: Some(-0.0),
+                },
+            };
+            s.wall_time_unix_ms = u64::MAX - s.tick;
+        }
+    }
+    let mut recording = Recording::create(&path, &settings(&dir, 3), &info()).unwrap();
+    for frame in &frames {
+        recording.write_frame(frame).unwrap();
+    }
+    recording.finish().unwrap();
+
+    let out = std::process::Command::new("node")
+        .arg(wheelhouse_tests::node_dir().join("decode-protobuf.mjs"))
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "protobufjs refused the file: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let decoded: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let messages = decoded["messages"].as_array().unwrap();
+    // One message a tick with fleet ships on it (d and e, from tick 5), only /fleet/state.
+    assert_eq!(messages.len(), 25);
+    let fleet_frames = frames.iter().filter(|f| f.tick >= 5);
+    for (m, frame) in messages.iter().zip(fleet_frames) {
+        assert_eq!(m["topic"], "/fleet/state");
+        assert_eq!(m["schema"], recorder::FLEET_STATE);
+        let o = &m["object"];
+        assert_eq!(o["tick"], frame.tick.to_string());
+        assert_eq!(
+            printed_f64(&o["sim_time_s"]).to_bits(),
+            frame.sim_time_s.to_bits()
+        );
+        assert_eq!(o["wall_time_unix_ms"], frame.wall_time_unix_ms.to_string());
+        let written: Vec<&ShipState> = frame
+            .states
+            .iter()
+            .filter(|s| ["d", "e"].contains(&s.id.as_str()))
+            .collect();
+        let read = o["states"].as_array().unwrap();
+        assert_eq!(read.len(), written.len(), "tick {}", frame.tick);
+        for (r, s) in read.iter().zip(written) {
+            // Every JSON key of the state, by name.
+            let json = serde_json::to_value(s).unwrap();
+            for (key, value) in json.as_object().unwrap() {
+                let got = &r[key.as_str()];
+                let what = format!("tick {} ship {} field {key}", s.tick, s.id);
+                match key.as_str() {
+                    "id" | "model" | "status" => assert_eq!(got, value, "{what}"),
+                    "tick" | "seq" | "wall_time_unix_ms" => {
+                        assert_eq!(
+                            got,
+                            &Value::String(value.as_u64().unwrap().to_string()),
+                            "{what}"
+                        )
+                    }
+                    "autopilot" => {
+                        assert_eq!(got["engaged"], value["engaged"], "{what}");
+                        let held = s.autopilot.heading_deg.map(f64::to_bits);
+                        let read = got.get("heading_deg").map(|h| printed_f64(h).to_bits());
+                        assert_eq!(read, held, "{what}");
+                    }
+                    _ => {
+                        let want = match key.as_str() {
+                            "r_degps" => s.r_degps,
+                            _ => value.as_f64().unwrap_or_else(|| panic!("{what}: {value}")),
+                        };
+                        let got = printed_f64(got);
+                        if want.is_nan() {
+                            assert!(got.is_nan(), "{what}: {got}");
+                        } else {
+                            assert_eq!(got.to_bits(), want.to_bits(), "{what}: {got} {want}");
+                        }
+                    }
+                }
+            }
+            assert_eq!(
+                r.as_object().unwrap().len(),
+                json.as_object().unwrap().len(),
+                "no field beyond the JSON's"
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// docs/recording.md shows the fleet channel's schema as the code makes it.
+#[test]
+fn the_docs_show_the_fleet_schema_the_code_writes() {
+    let docs =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/recording.md"))
+            .unwrap();
+    let source = client_proto::fleet_proto::proto_source();
+    assert!(
+        docs.contains(&format!("```proto\n{source}```\n")),
+        "docs/recording.md's ```proto block differs from fleet_proto::proto_source():\n{source}"
+    );
 }

@@ -31,11 +31,21 @@ fn run(args: &[&str]) -> (i32, String, String) {
 /// Records a short default session with HTTP orders; `then` is sent last (its body to
 /// `POST /ships/kvlcc2/helm`), so a session can end with an action verify refuses.
 async fn record(dir: &Path, then: Option<serde_json::Value>) -> PathBuf {
+    record_with(dir, then, |_| {}).await
+}
+
+/// [`record`], with `configure` applied to the server's configuration first.
+async fn record_with(
+    dir: &Path,
+    then: Option<serde_json::Value>,
+    configure: impl FnOnce(&mut ServerConfig),
+) -> PathBuf {
     let mut config = ServerConfig::default();
     config.http.listen = "127.0.0.1:0".parse().unwrap();
     config.zenoh.listen = vec![format!("tcp/127.0.0.1:{}", free_port())];
     config.recording.dir = dir.to_owned();
     config.session.tick_hz = 20.0;
+    configure(&mut config);
     let running = server::start(config).await.expect("the server starts");
     let base = format!("http://{}/api/v1", running.http_addr);
     let http = reqwest::Client::new();
@@ -87,6 +97,72 @@ fn flip_low_bit(src: &Path, dst: &Path, tick: u64, field: impl Fn(&mut ShipState
             serde_json::to_vec(&s).unwrap()
         },
     );
+}
+
+/// A session whose ships are all on the fleet channel (`per_ship_channel_limit = 0`)
+/// verifies with `/fleet/state` in protobuf (the default) and in JSON, and a one-ulp change
+/// inside a protobuf fleet message is found: verify reads those states, it does not skip
+/// them.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_session_on_the_fleet_channel_verifies_in_either_encoding() {
+    use client_proto::fleet_proto;
+    for encoding in ["protobuf", "json"] {
+        let dir = scratch_dir("verify-exit", &format!("fleet-{encoding}"));
+        let path = record_with(&dir, None, |c| {
+            c.recording.per_ship_channel_limit = 0;
+            c.recording.fleet_encoding = encoding.into();
+        })
+        .await;
+        let rec = Recorded::open(&path).unwrap();
+        let channel = rec
+            .channels
+            .values()
+            .find(|c| c.topic == "/fleet/state")
+            .expect("a fleet channel");
+        assert_eq!(channel.message_encoding, encoding);
+        assert!(!rec
+            .channels
+            .values()
+            .any(|c| c.topic.ends_with("/state") && c.topic != "/fleet/state"));
+        let kvlcc2: Vec<&ShipState> = rec.states.iter().filter(|s| s.id == "kvlcc2").collect();
+        assert!(kvlcc2.len() > 8, "{} states of kvlcc2", kvlcc2.len());
+        let (code, stdout, stderr) = run(&["replay", path.to_str().unwrap(), "--verify"]);
+        assert_eq!(code, 0, "{encoding}: {stdout}{stderr}");
+        assert!(stdout.contains("identical"), "{stdout}");
+
+        if encoding == "protobuf" {
+            let tick = kvlcc2[6].tick;
+            let tampered = dir.join("tampered.mcap");
+            rewrite(
+                &path,
+                &tampered,
+                |_| {},
+                |topic, data| {
+                    if topic != "/fleet/state" {
+                        return data.to_vec();
+                    }
+                    let mut fleet = fleet_proto::decode(data).unwrap();
+                    for s in &mut fleet.states {
+                        if s.id == "kvlcc2" && s.tick == tick {
+                            s.x_m = f64::from_bits(s.x_m.to_bits() ^ 1);
+                        }
+                    }
+                    let mut out = Vec::new();
+                    fleet_proto::encode(fleet.header, &fleet.states, &mut out);
+                    out
+                },
+            );
+            let (code, _, stderr) = run(&["replay", tampered.to_str().unwrap(), "--verify"]);
+            assert_eq!(code, 1, "{stderr}");
+            assert!(
+                stderr.contains(&format!(
+                    "first difference at tick {tick}, ship kvlcc2, x_m"
+                )),
+                "{stderr}"
+            );
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -48,17 +48,27 @@ pub struct SchemaIds {
     pub session_event: u16,
     pub environment: u16,
     pub cpa_table: u16,
+    /// Whether `fleet_state` is protobuf (its channel's messages are too).
+    pub fleet_protobuf: bool,
 }
 
 impl SchemaIds {
-    pub fn add<W: Write + Seek>(writer: &mut Writer<W>) -> McapResult<Self> {
+    /// With `fleet_protobuf`, `wheelhouse.FleetState` is the protobuf descriptor set of
+    /// `client_proto::fleet_proto`, else its JSON schema.
+    pub fn add<W: Write + Seek>(writer: &mut Writer<W>, fleet_protobuf: bool) -> McapResult<Self> {
         use schemas::*;
-        let fleet = fleet_state_json();
+        let fleet_state = if fleet_protobuf {
+            let set = client_proto::fleet_proto::file_descriptor_set();
+            writer.add_schema(FLEET_STATE, PROTOBUF, &set)?
+        } else {
+            writer.add_schema(FLEET_STATE, ENCODING, fleet_state_json().as_bytes())?
+        };
         Ok(SchemaIds {
+            fleet_protobuf,
             ship_state: writer.add_schema(SHIP_STATE, ENCODING, ship_state_json().as_bytes())?,
             helm_record: writer.add_schema(HELM_RECORD, ENCODING, helm_record_json().as_bytes())?,
             ship_event: writer.add_schema(SHIP_EVENT, ENCODING, ship_event_json().as_bytes())?,
-            fleet_state: writer.add_schema(FLEET_STATE, ENCODING, fleet.as_bytes())?,
+            fleet_state,
             location_fix: writer.add_schema(
                 LOCATION_FIX,
                 ENCODING,
@@ -247,7 +257,17 @@ impl Layout {
         }
         let s = self.schemas;
         let fleet = FleetChannels {
-            state: add(writer, s.fleet_state, "/fleet/state", None)?,
+            state: add_encoded(
+                writer,
+                s.fleet_state,
+                "/fleet/state",
+                None,
+                if s.fleet_protobuf {
+                    schemas::PROTOBUF
+                } else {
+                    schemas::MESSAGE_ENCODING
+                },
+            )?,
             geojson: add(writer, s.geojson, "/fleet/geojson", None)?,
             helm: add(writer, s.helm_record, "/fleet/helm", None)?,
         };
@@ -262,11 +282,21 @@ fn add<W: Write + Seek>(
     topic: &str,
     ship_id: Option<&str>,
 ) -> McapResult<u16> {
+    add_encoded(writer, schema, topic, ship_id, schemas::MESSAGE_ENCODING)
+}
+
+fn add_encoded<W: Write + Seek>(
+    writer: &mut Writer<W>,
+    schema: u16,
+    topic: &str,
+    ship_id: Option<&str>,
+    encoding: &str,
+) -> McapResult<u16> {
     let metadata: BTreeMap<String, String> = ship_id
         .map(|id| ("ship_id".to_owned(), id.to_owned()))
         .into_iter()
         .collect();
-    writer.add_channel(schema, topic, schemas::MESSAGE_ENCODING, &metadata)
+    writer.add_channel(schema, topic, encoding, &metadata)
 }
 
 #[cfg(test)]
@@ -278,7 +308,7 @@ mod tests {
     #[test]
     fn ships_beyond_the_limit_share_the_fleet_channels() {
         let mut writer = Writer::new(Cursor::new(Vec::new())).unwrap();
-        let schemas = SchemaIds::add(&mut writer).unwrap();
+        let schemas = SchemaIds::add(&mut writer, true).unwrap();
         let mut layout = Layout::new(schemas, 2);
         let a = layout.route(&mut writer, "a").unwrap();
         let b = layout.route(&mut writer, "b").unwrap();
@@ -296,7 +326,7 @@ mod tests {
     #[test]
     fn sequences_count_per_channel() {
         let mut writer = Writer::new(Cursor::new(Vec::new())).unwrap();
-        let schemas = SchemaIds::add(&mut writer).unwrap();
+        let schemas = SchemaIds::add(&mut writer, true).unwrap();
         let mut layout = Layout::new(schemas, 10);
         assert_eq!(layout.next_sequence(3), 0);
         assert_eq!(layout.next_sequence(3), 1);

@@ -4,7 +4,7 @@
 //! crashed run still leaves a readable file under its final name. Layout:
 //! - `/ships/{id}/state` (`wheelhouse.ShipState`), `/ships/{id}/helm` (`wheelhouse.HelmRecord`),
 //!   `/ships/{id}/location` (`foxglove.LocationFix`) for the first `per_ship_channel_limit` ships;
-//! - `/fleet/state` (`wheelhouse.FleetState`), `/fleet/geojson` (`foxglove.GeoJSON`) and
+//! - `/fleet/state` (`wheelhouse.FleetState`, protobuf or JSON), `/fleet/geojson` (`foxglove.GeoJSON`) and
 //!   `/fleet/helm` for the ships beyond it;
 //! - `/tf` (`foxglove.FrameTransforms`, every ship every tick) and `/scene`
 //!   (`foxglove.SceneUpdate`, the hulls to scale) for Foxglove's 3D panel;
@@ -15,7 +15,10 @@
 //! - metadata `wheelhouse.session`, `wheelhouse.model.{id}` and `wheelhouse.scenario`, and
 //!   the scenario file as an attachment.
 //!
-//! All messages are JSON with a JSON schema; `log_time` is the session start plus sim time.
+//! All messages are JSON with a JSON schema but `/fleet/state`, which is protobuf by default
+//! (`client_proto::fleet_proto`, `[recording] fleet_encoding`: nearly every state of a
+//! large fleet is on it, and its JSON was most of the recorder's work); `log_time` is the
+//! session start plus sim time.
 
 mod file;
 mod fleet_state;
@@ -45,9 +48,9 @@ pub use handle::RecorderHandle;
 pub use layout::topics;
 pub use log::Log;
 pub use recording::{
-    chart_attachment_name, chart_attachment_tick, compression_named, hulls_of, EnvironmentRecord,
-    RecorderReport, Recording, CHART_MEDIA_TYPE, CHUNK_INDEX_BYTES, CONTINUES_METADATA,
-    INDEX_ENTRY_BYTES, SCENE_REFRESH_S,
+    chart_attachment_name, chart_attachment_tick, compression_named, fleet_protobuf_named,
+    hulls_of, EnvironmentRecord, RecorderReport, Recording, CHART_MEDIA_TYPE, CHUNK_INDEX_BYTES,
+    CONTINUES_METADATA, INDEX_ENTRY_BYTES, SCENE_REFRESH_S,
 };
 pub use retention::{enforce_cap, RetentionReport};
 pub use scenario::{Scenario, SCENARIO_MEDIA_TYPE, SCENARIO_METADATA};
@@ -57,6 +60,10 @@ pub use session::{log_time_ns, SessionInfo, MODEL_METADATA_PREFIX, SESSION_METAD
 pub use status::{RecorderState, RecorderStatus};
 pub use tf::{ship_frame, FrameTransforms, WORLD_FRAME};
 pub use thread::{start, start_with, start_with_cap, FRAME_QUEUE};
+
+/// `[recording] fleet_encoding`'s values.
+pub const FLEET_PROTOBUF: &str = "protobuf";
+pub const FLEET_JSON: &str = "json";
 
 /// The `[recording]` table of the server configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -85,6 +92,11 @@ pub struct RecorderSettings {
     /// session's metadata) once the writer keeps this many bytes of chunk indexes;
     /// 0: never. What the writer keeps is then bounded over any session length.
     pub roll_index_bytes: u64,
+    /// How `/fleet/state` is written: `protobuf` (the default; schema
+    /// `client_proto::fleet_proto`, which Foxglove decodes) or `json` (readable with any
+    /// tool, at more of the recorder's CPU: docs/performance.md, session 16). Every
+    /// other channel is JSON either way.
+    pub fleet_encoding: String,
 }
 
 impl Default for RecorderSettings {
@@ -99,6 +111,7 @@ impl Default for RecorderSettings {
             per_ship_channel_limit: 1000,
             message_indexes: true,
             roll_index_bytes: 64 << 20,
+            fleet_encoding: FLEET_PROTOBUF.into(),
         }
     }
 }

@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context};
+use client_proto::fleet_proto;
 use mcap::records::MessageHeader;
 use mcap::{Compression, WriteOptions, Writer};
 use serde::{Deserialize, Serialize};
@@ -83,6 +84,8 @@ pub struct Recording {
     index_bytes: u64,
     /// Whether this file continues an earlier one ([`Recording::write_continuation`]).
     continued: bool,
+    /// `/fleet/state` in protobuf (`[recording] fleet_encoding`), else JSON.
+    fleet_protobuf: bool,
 }
 
 /// What the MCAP writer keeps per chunk until the summary: a `ChunkIndex` (its fixed
@@ -155,7 +158,8 @@ impl Recording {
         for model in info.model_metadata()? {
             writer.write_metadata(&model)?;
         }
-        let schemas = SchemaIds::add(&mut writer)?;
+        let fleet_protobuf = fleet_protobuf_named(&settings.fleet_encoding)?;
+        let schemas = SchemaIds::add(&mut writer, fleet_protobuf)?;
         let mut recording = Recording {
             writer,
             path,
@@ -183,6 +187,7 @@ impl Recording {
             message_indexes: settings.message_indexes,
             index_bytes: 0,
             continued: false,
+            fleet_protobuf,
         };
         // The header and metadata reach the disk at once: an empty session still leaves
         // a file that says what it was.
@@ -417,10 +422,23 @@ impl Recording {
         };
         let log_time = self.log_time(frame.sim_time_s);
         let indices = std::mem::take(&mut self.fleet_indices);
-        let mut json = std::mem::take(&mut self.buf);
-        fleet_state_json(frame, &indices, &mut json);
-        let written = self.write_raw(fleet.state, log_time, &json);
-        self.buf = json;
+        let mut bytes = std::mem::take(&mut self.buf);
+        if self.fleet_protobuf {
+            let header = fleet_proto::FleetHeader {
+                tick: frame.tick,
+                sim_time_s: frame.sim_time_s,
+                wall_time_unix_ms: frame.wall_time_unix_ms,
+            };
+            fleet_proto::encode(
+                header,
+                indices.iter().map(|&i| &frame.states[i]),
+                &mut bytes,
+            );
+        } else {
+            fleet_state_json(frame, &indices, &mut bytes);
+        }
+        let written = self.write_raw(fleet.state, log_time, &bytes);
+        self.buf = bytes;
         written?;
         let due = self
             .fleet_geojson_s
@@ -560,6 +578,15 @@ pub fn hulls_of(info: &SessionInfo) -> Hulls {
     )
 }
 
+/// Whether `[recording] fleet_encoding` `name` is protobuf (`true`) or JSON (`false`).
+pub fn fleet_protobuf_named(name: &str) -> anyhow::Result<bool> {
+    match name {
+        super::FLEET_PROTOBUF => Ok(true),
+        super::FLEET_JSON => Ok(false),
+        other => bail!("unknown recording fleet_encoding {other:?}: use protobuf or json"),
+    }
+}
+
 /// The recording compression `name` (`[recording] compression`) names: `None` for none.
 pub fn compression_named(name: &str) -> anyhow::Result<Option<Compression>> {
     Ok(match name {
@@ -571,6 +598,7 @@ pub fn compression_named(name: &str) -> anyhow::Result<Option<Compression>> {
 }
 
 fn write_options(settings: &RecorderSettings, version: &str) -> anyhow::Result<WriteOptions> {
+    fleet_protobuf_named(&settings.fleet_encoding)?;
     let compression = compression_named(&settings.compression)?;
     let level = settings.compression_level;
     let zstd = matches!(compression, Some(Compression::Zstd));

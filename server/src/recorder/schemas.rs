@@ -12,7 +12,7 @@ use serde_json::{json, Value};
 pub const SHIP_STATE: &str = "wheelhouse.ShipState";
 pub const HELM_RECORD: &str = "wheelhouse.HelmRecord";
 pub const SHIP_EVENT: &str = "wheelhouse.ShipEvent";
-pub const FLEET_STATE: &str = "wheelhouse.FleetState";
+pub const FLEET_STATE: &str = client_proto::fleet_proto::FLEET_STATE;
 pub const LOCATION_FIX: &str = "foxglove.LocationFix";
 pub const GEOJSON: &str = "foxglove.GeoJSON";
 pub const FRAME_TRANSFORMS: &str = "foxglove.FrameTransforms";
@@ -24,8 +24,11 @@ pub const CPA_TABLE: &str = "wheelhouse.CpaTable";
 
 /// Schema encoding of every schema here.
 pub const ENCODING: &str = "jsonschema";
-/// Message encoding of every channel.
+/// Message encoding of every channel but a protobuf `/fleet/state`.
 pub const MESSAGE_ENCODING: &str = "json";
+/// The schema and message encoding of `/fleet/state` in protobuf (`[recording]
+/// fleet_encoding`), as MCAP's well-known encodings name it.
+pub const PROTOBUF: &str = "protobuf";
 
 pub const LOCATION_FIX_JSON: &str = include_str!("schemas/foxglove.LocationFix.json");
 pub const GEOJSON_JSON: &str = include_str!("schemas/foxglove.GeoJSON.json");

@@ -347,6 +347,13 @@ pub fn decode(channel: &RawChannel, data: &[u8]) -> Option<Decoded> {
         schemas::SHIP_STATE => serde_json::from_slice(data)
             .ok()
             .map(|s| Decoded::States(vec![s])),
+        // Protobuf since `[recording] fleet_encoding` (session 16), JSON before and on
+        // request: the channel says which.
+        schemas::FLEET_STATE if channel.message_encoding == schemas::PROTOBUF => {
+            client_proto::fleet_proto::decode(data)
+                .ok()
+                .map(|f| Decoded::States(f.states))
+        }
         schemas::FLEET_STATE => serde_json::from_slice::<FleetState>(data)
             .ok()
             .map(|f| Decoded::States(f.states)),

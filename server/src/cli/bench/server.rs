@@ -100,6 +100,10 @@ pub struct RunOptions {
     /// or none), to measure what each costs.
     #[arg(long, value_name = "C", default_value = "zstd")]
     pub compression: String,
+    /// How the recording writes `/fleet/state`, the server's `[recording]
+    /// fleet_encoding` (protobuf or json), to measure what each costs.
+    #[arg(long, value_name = "ENCODING", default_value = "protobuf", value_parser = ["protobuf", "json"])]
+    pub fleet_encoding: String,
     /// How the subscriber receives the fleet: `binary` (every state from the binary
     /// fleet frames, `{prefix}/fleet/frame`) or `json` (the per-ship state keys and the
     /// JSON fleet key, as a JSON client would).
@@ -133,6 +137,8 @@ pub struct ServerFigures {
     pub per_ship_state_keys: usize,
     /// What the subscriber received the states as (`--subscribe`).
     pub subscribe: String,
+    /// How the recording wrote `/fleet/state` (`--fleet-encoding`).
+    pub fleet_encoding: String,
     /// Received ÷ produced (ships × ticks per second): 1 when the subscriber got every
     /// state.
     pub states_received_ratio: f64,
@@ -505,6 +511,7 @@ async fn measure(
     let mut config = config(ships, hz, &options.ship, &endpoint, dir)?;
     config.zenoh.per_ship_state_keys = options.per_ship_state_keys;
     config.recording.compression = options.compression.clone();
+    config.recording.fleet_encoding = options.fleet_encoding.clone();
     if let Some(nm) = options.cpa_range_nm {
         config.session.contacts.cpa_range_m = nm * 1852.0;
     }
@@ -600,6 +607,7 @@ async fn measure(
             rss_mb_last_quarter: r3(rss.last_quarter),
             per_ship_state_keys: options.per_ship_state_keys,
             subscribe: options.subscribe.clone(),
+            fleet_encoding: options.fleet_encoding.clone(),
             states_received_ratio: r3(
                 received_per_s / (ticks_run as f64 * ships as f64 / wall).max(f64::MIN_POSITIVE)
             ),
