@@ -42,9 +42,9 @@ macro_rules! ship_fields {
 
         /// The ship's strings, integers and reals, in the tables' order.
         fn put_fields(s: &ShipState, out: &mut Vec<u8>) {
-            $(put_string(out, $sn, &s.$sf);)*
-            $(put_tag(out, $un, I64); out.extend_from_slice(&s.$uf.to_le_bytes());)*
-            $(put_tag(out, $dn, I64); out.extend_from_slice(&s.$df.to_le_bytes());)*
+            $(put_key(out, const { key($sn, LEN) }); put_text(out, &s.$sf);)*
+            $(put_key(out, const { key($un, I64) }); out.extend_from_slice(&s.$uf.to_le_bytes());)*
+            $(put_key(out, const { key($dn, I64) }); out.extend_from_slice(&s.$df.to_le_bytes());)*
         }
 
         /// Sets field `number` from `value`; `Ok(false)` when it is not one of these.
@@ -84,6 +84,40 @@ const STATUS_VALUES: [(&str, ShipStatus); 3] = [
 /// `ShipState.autopilot`, a `wheelhouse.Autopilot`: `engaged` (1) and, when it holds
 /// one, `heading_deg` (2; absent when disengaged, as in the JSON).
 const AUTOPILOT: (u32, &str) = (27, "autopilot");
+
+/// A key (field number and wire type) as its varint's bytes, made at compile time for
+/// the per-ship fields (the encoder's hot path): numbers below 2048 take two bytes at most.
+#[derive(Clone, Copy)]
+struct Key {
+    bytes: [u8; 2],
+    len: usize,
+}
+
+const fn key(number: u32, wire: u8) -> Key {
+    let v = (number << 3) | wire as u32;
+    assert!(v < 1 << 14, "a field number beyond two bytes of key");
+    if v < 0x80 {
+        Key {
+            bytes: [v as u8, 0],
+            len: 1,
+        }
+    } else {
+        Key {
+            bytes: [(v as u8) | 0x80, (v >> 7) as u8],
+            len: 2,
+        }
+    }
+}
+
+fn put_key(out: &mut Vec<u8>, key: Key) {
+    out.extend_from_slice(&key.bytes[..key.len]);
+}
+
+/// A string's length and bytes (its key written before).
+fn put_text(out: &mut Vec<u8>, text: &str) {
+    put_varint(out, text.len() as u64);
+    out.extend_from_slice(text.as_bytes());
+}
 
 /// The bytes of a key (field number and wire type) as a varint.
 fn put_tag(out: &mut Vec<u8>, number: u32, wire: u8) {
@@ -153,18 +187,18 @@ fn autopilot_len(a: &AutopilotStatus) -> usize {
 
 fn put_ship(s: &ShipState, out: &mut Vec<u8>) {
     put_fields(s, out);
-    put_tag(out, STATUS.0, VARINT);
+    put_key(out, const { key(STATUS.0, VARINT) });
     out.push(match s.status {
         ShipStatus::Ok => 0,
         ShipStatus::Frozen => 1,
         ShipStatus::Aground => 2,
     });
-    put_tag(out, AUTOPILOT.0, LEN);
+    put_key(out, const { key(AUTOPILOT.0, LEN) });
     out.push(autopilot_len(&s.autopilot) as u8);
-    put_tag(out, 1, VARINT);
+    put_key(out, const { key(1, VARINT) });
     out.push(u8::from(s.autopilot.engaged));
     if let Some(heading) = s.autopilot.heading_deg {
-        put_tag(out, 2, I64);
+        put_key(out, const { key(2, I64) });
         out.extend_from_slice(&heading.to_le_bytes());
     }
 }
@@ -191,8 +225,9 @@ pub fn encode<'a>(
     put_tag(out, 3, I64);
     out.extend_from_slice(&header.wall_time_unix_ms.to_le_bytes());
     for s in states {
-        put_tag(out, 4, LEN);
         let len = ship_len(s);
+        out.reserve(len + 4);
+        put_key(out, const { key(4, LEN) });
         put_varint(out, len as u64);
         let start = out.len();
         put_ship(s, out);

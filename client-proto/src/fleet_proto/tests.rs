@@ -230,3 +230,16 @@ fn varints_have_their_length() {
         assert_eq!(Fields::new(&out).varint().unwrap(), v);
     }
 }
+
+#[test]
+fn compile_time_keys_are_the_varint_keys() {
+    for number in 1..=300 {
+        for wire in [VARINT, I64, LEN, I32] {
+            let mut want = Vec::new();
+            put_tag(&mut want, number, wire);
+            let mut got = Vec::new();
+            put_key(&mut got, key(number, wire));
+            assert_eq!(got, want, "field {number} wire {wire}");
+        }
+    }
+}

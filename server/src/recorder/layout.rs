@@ -127,6 +127,10 @@ pub struct Layout {
     schemas: SchemaIds,
     per_ship_limit: usize,
     routes: HashMap<String, Route>,
+    /// The routes of the last frame's states, by index: a fleet keeps its order from tick
+    /// to tick, so one comparison of the id finds nearly every ship's route without
+    /// hashing it (the hash was a tenth of the recorder's thread at 20 000 ships).
+    by_index: Vec<(String, Route)>,
     ships_with_own_channels: usize,
     fleet: Option<FleetChannels>,
     session_events: Option<u16>,
@@ -143,6 +147,7 @@ impl Layout {
             schemas,
             per_ship_limit,
             routes: HashMap::new(),
+            by_index: Vec::new(),
             ships_with_own_channels: 0,
             fleet: None,
             session_events: None,
@@ -168,6 +173,30 @@ impl Layout {
             Route::Fleet(self.fleet(writer)?)
         };
         self.routes.insert(id.to_owned(), route);
+        Ok(route)
+    }
+
+    /// [`Self::route`] of ship `id`, the `index`th state of its frame.
+    pub fn route_at<W: Write + Seek>(
+        &mut self,
+        writer: &mut Writer<W>,
+        index: usize,
+        id: &str,
+    ) -> McapResult<Route> {
+        if let Some((cached, route)) = self.by_index.get(index) {
+            if cached == id {
+                return Ok(*route);
+            }
+        }
+        let route = self.route(writer, id)?;
+        match self.by_index.get_mut(index) {
+            Some(slot) => {
+                slot.0.clear();
+                slot.0.push_str(id);
+                slot.1 = route;
+            }
+            None => self.by_index.push((id.to_owned(), route)),
+        }
         Ok(route)
     }
 
@@ -321,6 +350,30 @@ mod tests {
         assert_eq!(c, d);
         assert_eq!(layout.route(&mut writer, "a").unwrap(), a);
         assert_eq!(layout.known_route("e"), None);
+    }
+
+    /// The routes by index are the routes by id, whatever the frame's order does: the
+    /// same order, ships removed, added, shuffled.
+    #[test]
+    fn routes_by_index_follow_the_ids() {
+        let mut writer = Writer::new(Cursor::new(Vec::new())).unwrap();
+        let schemas = SchemaIds::add(&mut writer, true).unwrap();
+        let mut layout = Layout::new(schemas, 2);
+        let frames: [&[&str]; 5] = [
+            &["a", "b", "c"],
+            &["a", "b", "c"],
+            &["b", "c"],
+            &["c", "d", "a", "b"],
+            &["a"],
+        ];
+        for ids in frames {
+            for (i, id) in ids.iter().enumerate() {
+                let by_index = layout.route_at(&mut writer, i, id).unwrap();
+                assert_eq!(Some(by_index), layout.known_route(id), "{id} at {i}");
+            }
+        }
+        assert!(matches!(layout.known_route("a"), Some(Route::Own(_))));
+        assert!(matches!(layout.known_route("c"), Some(Route::Fleet(_))));
     }
 
     #[test]

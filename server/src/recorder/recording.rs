@@ -249,7 +249,7 @@ impl Recording {
         self.fleet_indices.clear();
         self.own_indices.clear();
         for (index, state) in frame.states.iter().enumerate() {
-            match self.layout.route(&mut self.writer, &state.id)? {
+            match self.layout.route_at(&mut self.writer, index, &state.id)? {
                 Route::Own(channels) => {
                     self.own_indices.push(index);
                     let log_time = self.log_time(state.sim_time_s);
