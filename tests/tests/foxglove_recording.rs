@@ -143,9 +143,18 @@ async fn the_recording_has_tf_scene_log_environment_and_scenario() {
 
     let rec = Recorded::open(&path).unwrap();
     assert!(rec.complete && rec.damage.is_none(), "{:?}", rec.damage);
+    // Every schema is a JSON schema but the protobuf fleet state's descriptor set.
+    for s in &rec.schemas {
+        let protobuf = s.encoding == "protobuf";
+        assert_eq!(protobuf, s.name == "wheelhouse.FleetState", "{}", s.name);
+        if !protobuf {
+            assert_eq!(s.encoding, "jsonschema", "{}", s.name);
+        }
+    }
     let schema_of: HashMap<u16, Value> = rec
         .schemas
         .iter()
+        .filter(|s| s.encoding == "jsonschema")
         .map(|s| (s.id, serde_json::from_slice(&s.data).unwrap()))
         .collect();
     let by_topic: BTreeMap<&str, &wheelhouse::replay::read::RawChannel> = rec

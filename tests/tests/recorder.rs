@@ -829,7 +829,7 @@ fn the_protobuf_fleet_decodes_in_protobufjs_from_the_recorded_schema() {
     for frame in &mut frames {
         for s in &mut frame.states {
             let k = s.tick as f64;
-            s.y_m = -1234.567_890_123 * k;
+            s.y_m = -1_234.567_890_123 * k;
             s.v_mps = if s.tick % 2 == 0 {
                 -0.0
             } else {
