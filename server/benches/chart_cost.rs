@@ -17,7 +17,10 @@
 //! bench physics` as `PHYSICS_NS`, default 291 ns, kvlcc2 on this machine in session 11).
 //!
 //! `cargo bench -p wheelhouse --bench chart_cost` (`ROUNDS`, default 20; `ONLY=channel`, a part
-//! of a case's name, for that case and the open sea alone). A benchmark, not
+//! of a case's name, for that case and the open sea alone; `CASE="channel chart"`, a
+//! case's whole name, for that case alone, whose figures are then over itself: for
+//! counting one case's instructions under callgrind, where the paired differences mean
+//! nothing and the cases' counts would otherwise add up). A benchmark, not
 //! a test: it asserts nothing and says what it measured.
 
 use std::hint::black_box;
@@ -59,12 +62,18 @@ fn main() {
     // `ONLY=channel` (a part of a case's name) measures that case and the open sea alone,
     // for a profile of one case.
     let only = std::env::var("ONLY").unwrap_or_default();
+    // `CASE="open sea"` (a whole name) measures that case alone, for its instruction count.
+    let case = std::env::var("CASE").ok();
     let cases: Vec<_> = cases
         .into_iter()
         .enumerate()
-        .filter(|(k, (name, _, _))| *k == 0 || name.contains(only.as_str()))
+        .filter(|(k, (name, _, _))| match &case {
+            Some(case) => name == case,
+            None => *k == 0 || name.contains(only.as_str()),
+        })
         .map(|(_, c)| c)
         .collect();
+    assert!(!cases.is_empty(), "CASE names no case");
     let mut ticks: Vec<Vec<f64>> = vec![Vec::new(); cases.len()];
     for _ in 0..rounds {
         let mut sessions: Vec<_> = cases

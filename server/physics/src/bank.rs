@@ -100,6 +100,45 @@ pub fn beyond_reach(ship: &BankShip, clear_m: f64, depth_m: Option<f64>) -> bool
     }
 }
 
+/// [`beyond_reach`] folded into one number for a ship of beam `beam_m` that stays at
+/// least `clear_m` from every bank while its speed and the depth change: the bound on
+/// u²/h (s⁻² m⁻¹ · m², u the surge speed, h the depth) below which every bank is beyond
+/// its reach, for [`reach_limit_holds`]. The session works it out once per ship when it
+/// measures the distances, and then passes over a ship far from every bank with one
+/// product a tick instead of [`beyond_reach`]'s tests. Zero when no speed will do (the
+/// ship may be within reach, or an input is not finite): never negative, so that no
+/// depth of the wrong sign turns it into a bound.
+///
+/// It asks a little more than [`beyond_reach`] does (1.0002 for its 1.0001), which
+/// covers the roundings of the quotient taken here: a bound that holds implies that
+/// [`beyond_reach`] holds, and so that no bank is within the influence distance.
+pub fn reach_limit(beam_m: f64, clear_m: f64) -> f64 {
+    let kb = INFLUENCE_BEAMS * beam_m;
+    let excess = clear_m - 0.001 - kb;
+    if !(excess > 0.0 && excess.is_finite() && kb.is_finite()) {
+        return 0.0;
+    }
+    // K B |u|/√(g h) < excess ⟺ u² < excess² g / (K B)² · h (with the margin).
+    excess * excess * GRAVITY / (1.0002 * kb * kb)
+}
+
+/// Whether a ship at speed `u_mps` over `depth_m` is beyond the reach of every bank, by
+/// its [`reach_limit`] `limit` (`false` when in doubt: a speed whose square is not
+/// finite, a limit or depth that is not a positive number). In deep water (`None`) there
+/// is no depth Froude number, so any positive limit will do, as in
+/// [`influence_distance_m`].
+#[inline]
+pub fn reach_limit_holds(limit: f64, u_mps: f64, depth_m: Option<f64>) -> bool {
+    match depth_m {
+        // No test of h on its own (this runs for every ship at every tick): the limit is
+        // never negative, so a depth that is not a positive number gives no positive
+        // bound (zero, a negative number or NaN), so `false`; an infinite one gives ∞ for
+        // a positive limit, and then a finite speed is beyond reach, as in deep water.
+        Some(h) => u_mps * u_mps < limit * h,
+        None => limit > 0.0 && u_mps * u_mps < f64::INFINITY,
+    }
+}
+
 /// D(h) = h/(h − T), held at h/T = [`MIN_DEPTH_RATIO`]; 1 in deep water (`None`).
 pub fn depth_factor(draught_m: f64, depth_m: Option<f64>) -> f64 {
     match depth_m {

@@ -58,20 +58,31 @@ pub(super) struct Cells {
 /// One caller's last cell of the grid and what the grid holds for it (see
 /// [`ChartIndex::sound`](super::ChartIndex::sound)): a ship stays in a cell for many ticks, so a fleet's lookups read
 /// their own memo, in fleet order, instead of the grid at random.
+///
+/// The memo holds the cell's bounds, in cells from the grid's corner (north, east): a
+/// point whose place falls within them is in the cell, which four comparisons say, where
+/// finding the cell's index takes two saturating casts and a product (every ship, every
+/// tick, and a ship changes cells every few seconds).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sounding {
-    /// The cell's index in the grid; `u32::MAX`: none yet.
-    cell: u32,
-    answer: u16,
-    clear: u16,
+    /// The cell's first place and the next cell's, north and east: the cell holds the
+    /// places `lo ≤ i < hi` (integers, exact as floats). NaN before any lookup, which
+    /// holds no place.
+    lo: [f64; 2],
+    hi: [f64; 2],
+    /// What [`Cells::sound`] answers in the cell, kept as it answers it (no table to
+    /// read, no product to take, on a lookup in the same cell).
+    depth: Option<Depth>,
+    clear_m: f64,
 }
 
 impl Default for Sounding {
     fn default() -> Self {
         Sounding {
-            cell: u32::MAX,
-            answer: NEAR,
-            clear: 0,
+            lo: [f64::NAN; 2],
+            hi: [f64::NAN; 2],
+            depth: None,
+            clear_m: -1.0,
         }
     }
 }
@@ -206,33 +217,50 @@ impl Cells {
 
     /// What the grid says at `p`: the depth, if the cell knows it without the exact test,
     /// and a distance within which every point is certainly off land (negative when
-    /// none is certain). `memo` is the caller's last cell: a lookup in the same cell
-    /// reuses its answer without reading the grid, and a lookup elsewhere refills it.
+    /// none is certain). `memo` is the caller's last cell (on this grid: a memo is
+    /// for one chart): a lookup in the same cell reuses its answer without reading the
+    /// grid, and a lookup elsewhere refills it.
+    ///
+    /// Inlined into the contacts' loop, the lookup in the grid (every ship, every tick)
+    /// saves a call; the rest, rare, is a call of its own ([`Self::sound_outside`]).
+    #[inline(always)]
     pub fn sound(&self, p: Xy, memo: &mut Sounding) -> (Option<Depth>, f64) {
+        let (i, j) = ((p[0] - self.n0) * self.per_m, (p[1] - self.e0) * self.per_m);
+        // The memo's cell (filled only in this grid; a NaN is in no cell).
+        if i >= memo.lo[0] && i < memo.hi[0] && j >= memo.lo[1] && j < memo.hi[1] {
+            return (memo.depth, memo.clear_m);
+        }
         if self.cells.is_empty() {
             return (Some(Depth::Unknown), f64::INFINITY);
         }
-        let (i, j) = ((p[0] - self.n0) * self.per_m, (p[1] - self.e0) * self.per_m);
         // In the grid (which a NaN is not), truncation is the floor; the bounds are
-        // compared as floats, which costs less than a saturating cast (every ship, every
-        // tick), and the grid's sides are small integers, exact as floats. Within them
-        // the cast to `i32` (at most `MAX_SIDE + 2`) is exact, and cheaper than one to
-        // `usize`, which x86-64 has no instruction for.
+        // compared as floats, which costs less than a saturating cast, and the grid's
+        // sides are small integers, exact as floats. Within them the cast to `i32` (at
+        // most `MAX_SIDE + 2`) is exact, and cheaper than one to `usize`, which x86-64
+        // has no instruction for.
         if i >= 0.0 && j >= 0.0 && i < self.rows_f && j < self.cols_f {
-            let k = (i as i32 as usize * self.cols + j as i32 as usize) as u32;
-            if memo.cell != k {
-                *memo = Sounding {
-                    cell: k,
-                    answer: self.cells[k as usize],
-                    clear: self.clear[k as usize],
-                };
-            }
-            let depth = match memo.answer {
-                NEAR => None,
-                a => Some(self.answers[a as usize]),
+            let (r, c) = (i as i32, j as i32);
+            let k = r as usize * self.cols + c as usize;
+            let lo = [f64::from(r), f64::from(c)];
+            *memo = Sounding {
+                lo,
+                hi: [lo[0] + 1.0, lo[1] + 1.0],
+                depth: match self.cells[k] {
+                    NEAR => None,
+                    a => Some(self.answers[a as usize]),
+                },
+                clear_m: self.clear_m(self.clear[k] as f64),
             };
-            return (depth, self.clear_m(memo.clear as f64));
+            return (memo.depth, memo.clear_m);
         }
+        self.sound_outside(i, j, memo)
+    }
+
+    /// [`Self::sound`] outside the grid, or for a point that is not a number (`i`, `j`
+    /// its place in cells from the grid's corner).
+    #[cold]
+    #[inline(never)]
+    fn sound_outside(&self, i: f64, j: f64, memo: &mut Sounding) -> (Option<Depth>, f64) {
         *memo = Sounding::default();
         let (i, j) = (libm::floor(i), libm::floor(j));
         if !(i.is_finite() && j.is_finite()) {

@@ -198,6 +198,7 @@ impl ChartIndex {
     /// last lookup: what the contacts ask of every ship at every tick. The depth is
     /// [`Self::depth_at`]'s, and a hull that fits in the circle is off land, as
     /// [`Self::clear_around`] would say.
+    #[inline(always)]
     pub fn sound(&self, p: Xy, memo: &mut Sounding) -> (Depth, f64) {
         let (depth, clear_m) = self.cells.sound(p, memo);
         (depth.unwrap_or_else(|| self.exact_depth_at(p)), clear_m)

@@ -290,3 +290,63 @@ fn beyond_reach_is_never_wrong_and_rarely_unsure() {
     assert!(!beyond_reach(&ship, 1e6, Some(30.0)));
     assert!(!beyond_reach(&kvlcc2_at(5.0), f64::NAN, Some(30.0)));
 }
+
+/// `reach_limit` says a ship is beyond reach only where `beyond_reach` does (so only
+/// where no bank is within the influence distance), and says so of distances a little
+/// beyond it: the same grid of speeds, depths and distances.
+#[test]
+fn the_reach_limit_implies_beyond_reach() {
+    let mut said = 0;
+    for ku in -40..=40 {
+        let u = f64::from(ku) * 0.25 * KNOT;
+        for depth in [
+            Some(21.9),
+            Some(25.0),
+            Some(31.2),
+            Some(60.0),
+            Some(400.0),
+            None,
+            // Depths no chart gives: the bound is never less sure than `beyond_reach`.
+            Some(f64::INFINITY),
+            Some(0.0),
+            Some(-3.0),
+            Some(f64::NAN),
+        ] {
+            let odd = depth.is_some_and(|h| !(h.is_finite() && h > 0.0));
+            let ship = kvlcc2_at(u);
+            let reach = influence_distance_m(&ship, depth);
+            for k in -200..=200 {
+                let clear = reach * (1.0 + f64::from(k) * 1e-3);
+                let limit = reach_limit(ship.beam_m, clear);
+                if reach_limit_holds(limit, u, depth) {
+                    said += 1;
+                    assert!(
+                        beyond_reach(&ship, clear, depth),
+                        "u {u}, h {depth:?}, {clear}"
+                    );
+                } else if !odd {
+                    assert!(
+                        clear < reach * 1.001 + 0.001,
+                        "u {u}, h {depth:?}: {clear} of {reach}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(said > 0);
+    // Nothing non-finite is beyond reach.
+    let limit = reach_limit(kvlcc2_at(0.0).beam_m, 1e6);
+    assert!(!reach_limit_holds(limit, f64::NAN, Some(30.0)));
+    assert!(!reach_limit_holds(limit, f64::INFINITY, None));
+    assert!(!reach_limit_holds(
+        reach_limit(f64::NAN, 1e6),
+        1.0,
+        Some(30.0)
+    ));
+    assert!(!reach_limit_holds(reach_limit(58.0, f64::NAN), 1.0, None));
+    assert!(!reach_limit_holds(
+        reach_limit(58.0, f64::INFINITY),
+        1.0,
+        None
+    ));
+}

@@ -33,17 +33,47 @@ fn displacement_m3(model: &ShipModel) -> f64 {
     }
 }
 
-/// Whether the squat C_B V_k² / 100 at speed² `speed2` is certainly less than `room_m`
-/// (the depth less the draught), by products alone: C_B V_k² / 100 < room ⟺
-/// ∇ v² < room · 100 (1852 / 3600)² L B T, all of it positive. A billionth either side
-/// covers the roundings of both forms, so `true` means the exact clearance is not
-/// below zero either; `false` means "work it out".
-fn squat_certainly_within(model: &ShipModel, speed2: f64, room_m: f64) -> bool {
-    let p = &model.spec.particulars;
-    let knot2_100 = 100.0 * MPS_PER_KNOT * MPS_PER_KNOT;
-    room_m > 0.0
-        && displacement_m3(model) * speed2 * (1.0 + 1e-9)
-            < room_m * knot2_100 * p.length_m * p.beam_m * p.draught_m * (1.0 - 1e-9)
+/// The constants of a model that [`check`] asks for at every tick, worked out once per
+/// model (the contacts keep the last model's at hand: a fleet's ships of one model sit
+/// together): the draught, the two sides of the squat's quick test
+/// ([`Hull::squat_certainly_within`]) with its margins, and the hull's half-diagonal
+/// squared with a billionth to spare.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hull {
+    draught_m: f64,
+    length_m: f64,
+    beam_m: f64,
+    /// ∇ (1 + 10⁻⁹).
+    squat_volume: f64,
+    /// 100 (1852 / 3600)² L B T (1 − 10⁻⁹).
+    squat_room: f64,
+    /// (L² + B²) / 4 (1 + 10⁻⁹).
+    half_diagonal2: f64,
+}
+
+impl Hull {
+    pub fn of(model: &ShipModel) -> Hull {
+        let p = &model.spec.particulars;
+        let knot2_100 = 100.0 * MPS_PER_KNOT * MPS_PER_KNOT;
+        Hull {
+            draught_m: p.draught_m,
+            length_m: p.length_m,
+            beam_m: p.beam_m,
+            squat_volume: displacement_m3(model) * (1.0 + 1e-9),
+            squat_room: knot2_100 * p.length_m * p.beam_m * p.draught_m * (1.0 - 1e-9),
+            half_diagonal2: 0.25 * (p.length_m * p.length_m + p.beam_m * p.beam_m) * (1.0 + 1e-9),
+        }
+    }
+
+    /// Whether the squat C_B V_k² / 100 at speed² `speed2` is certainly less than
+    /// `room_m` (the depth less the draught), by products alone: C_B V_k² / 100 < room ⟺
+    /// ∇ v² < room · 100 (1852 / 3600)² L B T, all of it positive. A billionth either
+    /// side covers the roundings of both forms (and of the constants, each a product of
+    /// a few factors), so `true` means the exact clearance is not below zero either;
+    /// `false` means "work it out".
+    fn squat_certainly_within(&self, speed2: f64, room_m: f64) -> bool {
+        room_m > 0.0 && self.squat_volume * speed2 < room_m * self.squat_room
+    }
 }
 
 /// Barrass's open-water maximum squat, metres, at speed `speed_mps` through the water.
@@ -67,19 +97,20 @@ pub struct Grounding {
     on_land: bool,
 }
 
-/// Whether ship `s` of `model` grounds, with `depth` the charted depth under it and
-/// `land_clear_m` a distance about it within which the chart is certainly off land
-/// ([`crate::chart::ChartIndex::sound`]).
+/// Whether ship `s` of `model` (whose constants are `hull`, [`Hull::of`]) grounds, with
+/// `depth` the charted depth under it and `land_clear_m` a distance about it within
+/// which the chart is certainly off land ([`crate::chart::ChartIndex::sound`]).
+#[inline]
 pub fn check(
     chart: &Chart,
     model: &ShipModel,
+    hull: &Hull,
     s: &ShipState,
     (depth, land_clear_m): (Depth, f64),
 ) -> Option<Grounding> {
     // Every ship, every tick: no square root or division that the common case (afloat,
     // far from land) can do without.
     let speed2 = s.u_mps * s.u_mps + s.v_mps * s.v_mps;
-    let p = &model.spec.particulars;
     let base = || Grounding {
         north_m: s.x_m,
         east_m: s.y_m,
@@ -96,11 +127,11 @@ pub fn check(
             })
         }
         // Most ships have water to spare: no quotient for them.
-        Depth::Charted(d) if squat_certainly_within(model, speed2, d - p.draught_m) => {}
+        Depth::Charted(d) if hull.squat_certainly_within(speed2, d - hull.draught_m) => {}
         Depth::Charted(d) => {
             // Barrass's squat from the speed squared (C_B V_k² / 100).
             let squat = block_coefficient(model) * (speed2 / (MPS_PER_KNOT * MPS_PER_KNOT)) / 100.0;
-            let ukc = d - p.draught_m - squat;
+            let ukc = d - model.spec.particulars.draught_m - squat;
             if ukc < 0.0 {
                 return Some(Grounding {
                     depth_m: Some(d),
@@ -112,13 +143,17 @@ pub fn check(
         Depth::Unknown => {}
     }
     // Far from land (most of the fleet) the depth's lookup said so: the hull fits in the
-    // circle of radius (L + B) / 2 about its centre (at least its half-diagonal), with no
-    // sine or cosine of the heading.
-    if 0.5 * (p.length_m + p.beam_m) <= land_clear_m {
+    // circle of its half-diagonal about its centre, with no sine or cosine of the heading
+    // (compared squared, a billionth to spare for the roundings of the corners: no square
+    // root either). Every point the walk below would test lies in that circle, off land,
+    // so it would find none. The circle was (L + B) / 2 wide before, which bounds the
+    // half-diagonal but by a beam's worth for a long ship (189 m for kvlcc2's 163 m), and
+    // sent to the walk every hull whose clearance fell between the two.
+    if land_clear_m >= 0.0 && hull.half_diagonal2 <= land_clear_m * land_clear_m {
         return None;
     }
-    let corners = outline(s.x_m, s.y_m, s.psi_rad, p.length_m, p.beam_m);
-    let step = (0.5 * p.beam_m).max(1.0);
+    let corners = outline(s.x_m, s.y_m, s.psi_rad, hull.length_m, hull.beam_m);
+    let step = (0.5 * hull.beam_m).max(1.0);
     chart
         .index
         .outline_on_land(&corners, step)
@@ -194,7 +229,7 @@ mod tests {
                     t + 10.0,
                 ] {
                     let ukc = depth - t - squat;
-                    let quick = squat_certainly_within(&model, speed2, depth - t);
+                    let quick = Hull::of(&model).squat_certainly_within(speed2, depth - t);
                     assert!(!(quick && ukc < 0.0), "{id} {speed} {depth}");
                     // A centimetre to spare is always enough.
                     assert!(quick || ukc < 0.01, "{id} {speed} {depth}");

@@ -21,6 +21,7 @@ mod cpa;
 mod grounding;
 
 use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
 
 use client_proto::{ShipEvent, ShipEventKind};
 use serde::{Deserialize, Serialize};
@@ -165,6 +166,7 @@ impl Contacts {
 
     /// The depth under ship `i` if it is where the last check read it, `at` (the same
     /// bits), on the chart in force then.
+    #[inline]
     pub fn depth_read_at(&self, i: usize, at: [f64; 2]) -> Option<Depth> {
         match self.depths.get(i) {
             Some(Some((bits, depth))) if *bits == [at[0].to_bits(), at[1].to_bits()] => {
@@ -224,16 +226,29 @@ impl Contacts {
             }
         }
         if let Some(chart) = chart {
+            // The last model's constants, kept at hand (ships of one model sit together).
+            let mut last: Option<(*const ShipModel, grounding::Hull)> = None;
+            // (The map is empty in most sessions: no hash of the id then. A ship that
+            // grounds below joins it, but the ids are unique: no later ship is that one.)
+            let any_aground = !self.aground.is_empty();
             for (i, id) in ships.ids.iter().enumerate() {
-                // (The map is empty in most sessions: no hash of the id then.)
-                if ships.skip[i] || (!self.aground.is_empty() && self.aground.contains_key(*id)) {
+                if ships.skip[i] || (any_aground && self.aground.contains_key(*id)) {
                     self.depths[i] = None;
                     continue;
                 }
                 let s = &mut ships.states[i];
                 let sounded = chart.index.sound([s.x_m, s.y_m], &mut self.soundings[i]);
                 self.depths[i] = Some(([s.x_m.to_bits(), s.y_m.to_bits()], sounded.0));
-                if let Some(g) = grounding::check(chart, &ships.models[i], s, sounded) {
+                let model = &ships.models[i];
+                let hull = match last {
+                    Some((m, hull)) if std::ptr::eq(m, Arc::as_ptr(model)) => hull,
+                    _ => {
+                        let hull = grounding::Hull::of(model);
+                        last = Some((Arc::as_ptr(model), hull));
+                        hull
+                    }
+                };
+                if let Some(g) = grounding::check(chart, model, &hull, s, sounded) {
                     events.push(g.event(id, tick, sim_time_s));
                     self.aground.insert(
                         (*id).to_owned(),

@@ -29,6 +29,10 @@ pub(super) struct Waters {
     keels: UnderKeel,
     /// The forces of banks and passing ships.
     confined: Confined,
+    /// Which ships take part in those forces this tick, by fleet index (kept for its
+    /// memory: collected afresh each tick, a fleet's worth of bools grew by reallocation,
+    /// which cost more than the forces of a fleet far from the banks).
+    takes_part: Vec<bool>,
 }
 
 impl Waters {
@@ -51,6 +55,7 @@ impl Waters {
             cpa_fresh: false,
             keels: UnderKeel::default(),
             confined: Confined::default(),
+            takes_part: Vec::new(),
         })
     }
 
@@ -91,15 +96,21 @@ impl Waters {
             && !chart.index.bank_segments().is_empty();
         // (No ship's id is read unless some ship is aground.)
         let any_aground = self.contacts.any_aground();
-        let takes_part: Vec<bool> = (0..roster.len())
-            .filter(|_| acts)
-            .map(|i| {
-                let aground = any_aground && self.contacts.is_aground(&roster.entry(i).id);
-                !(roster.is_fresh(i) || roster.fleet().frozen[i] || aground)
-            })
-            .collect();
+        let mut takes_part = std::mem::take(&mut self.takes_part);
+        takes_part.clear();
+        if acts && !any_aground {
+            takes_part.extend(roster.skips().map(|skip| !skip));
+        } else if acts {
+            takes_part.extend(
+                roster
+                    .skips()
+                    .enumerate()
+                    .map(|(i, skip)| !(skip || self.contacts.is_aground(&roster.entry(i).id))),
+            );
+        }
         self.confined
             .before_step(chart, switches, roster, &takes_part, depths);
+        self.takes_part = takes_part;
     }
 
     /// The latest CPA/TCPA table.

@@ -13,7 +13,12 @@
 //! - Banks: for each ship, the nearest bank point on each side within the influence
 //!   distance, the distance taken from midship to the bank line (square to the heading
 //!   when the bank runs with the ship, as the model assumes); every bank segment is
-//!   looked at (charts with banks are channels of a few edges).
+//!   looked at (charts with banks are channels of a few edges). Most ships are far from
+//!   every bank, and they are passed over at the cost of a product: the sweep (below)
+//!   finds each ship's distance to the nearest bank and folds it, less the most the ship
+//!   can move before the next sweep, into one bound on u²/h (`physics::bank::reach_limit`)
+//!   below which no bank can be within its reach; a ship over it is looked at as before.
+//!   Passing over a ship gives the zero force looking at it would give, so no bit moves.
 //! - Ships: pairs found through a grid of cells three lengths of the longest ship wide
 //!   (the model's range is 1.5 (L₁ + L₂) along and (L₁ + L₂) across), each ship's force
 //!   summed over its neighbours in index order, so the same positions give the same
@@ -62,10 +67,17 @@ pub(super) struct Confined {
     /// is added or removed, so the roster's entries are read only then.
     ship_hulls: Vec<usize>,
     ship_hulls_for: Option<u64>,
+    /// Each ship's length by fleet index (its own model's), found with `ship_hulls`: the
+    /// longest ship taking part is read from it every tick.
+    ship_lengths: Vec<f64>,
     /// A tick's working lists, kept so that their memory is reused tick after tick.
     scratch: Scratch,
     /// The last sweep's candidates.
     neighbours: Neighbours,
+    /// Whether the fleet's external forces may hold a force this module set (false: all
+    /// zero, as a fleet starts and as [`clear`] leaves them), so that a tick on a chart
+    /// without banks need not look at every ship's force to know there is none to clear.
+    forces_set: bool,
 }
 
 /// Each ship's candidates from the last sweep, and what they were listed for.
@@ -84,6 +96,11 @@ struct Neighbours {
     at: Vec<[f64; 2]>,
     /// Each ship's distance at the sweep to the nearest bank (infinite with none).
     bank_clear: Vec<f64>,
+    /// Each ship's bound on u²/h ([`crate::physics::bank::reach_limit`]) while the list
+    /// holds: from its distance to the nearest bank at the sweep less the most it can
+    /// have moved while the list holds (it moves less than [`MARGIN_M`]/2 north and east,
+    /// so less than 1.5 × [`MARGIN_M`]/2).
+    bank_limit: Vec<f64>,
     /// Ship `i`'s candidates are `list[start[i]..start[i + 1]]`, in index order.
     start: Vec<usize>,
     list: Vec<usize>,
@@ -95,11 +112,15 @@ struct Neighbours {
 #[derive(Debug, Default)]
 struct Scratch {
     /// The ships by cell, kept from tick to tick (see the module comment).
-    order: Vec<((i64, i64), usize)>,
+    order: Vec<(i64, usize)>,
     /// Which ships `order` already holds, while it is refilled.
     listed: Vec<bool>,
     eligible: Vec<bool>,
-    cells: Vec<((i64, i64), usize, usize)>,
+    cells: Vec<(i64, usize, usize)>,
+    /// The sweep's pairs (ship, candidate).
+    found: Vec<(usize, usize)>,
+    /// The ships whose bank force is looked at this tick (see [`Confined::survey`]).
+    near: Vec<usize>,
 }
 
 /// Which of the two effects act.
@@ -128,34 +149,39 @@ impl Confined {
         let banks = switches.bank_effect && charted_banks;
         let ships = switches.ship_interaction && charted_banks;
         if !banks && !ships {
-            clear(roster);
+            if std::mem::take(&mut self.forces_set) {
+                clear(roster);
+            }
             self.neighbours.valid = false;
             return;
         }
+        self.forces_set = true;
         let mut forces = std::mem::take(&mut roster.fleet_mut().external);
-        // Every ship's force is written below: no need to clear them first.
+        forces.clear();
         forces.resize(n, ExternalForce::ZERO);
-        let reach_m = self.prepare(roster, part);
+        self.hulls_for(roster);
+        // One pass over the fleet finds who is eligible, whether the list still holds and,
+        // by its bounds, which ships may be near a bank; a sweep (every few seconds) makes
+        // the list and the bounds afresh, and the ships near a bank are found again.
+        let (reach_m, moved) = self.survey(roster.fleet(), part, depths, banks);
         let fleet = roster.fleet();
-        let eligible = &self.scratch.eligible;
-        if !self
-            .neighbours
-            .holds(roster.generation(), eligible, reach_m, fleet)
+        if moved
+            || !self
+                .neighbours
+                .holds(roster.generation(), &self.scratch.eligible, reach_m)
         {
             let eligible = std::mem::take(&mut self.scratch.eligible);
             self.sweep(chart, fleet, &eligible, reach_m, roster.generation());
             self.scratch.eligible = eligible;
+            self.find_near(fleet, part, depths, banks);
         }
-        for (i, force) in forces.iter_mut().enumerate() {
+        // The ships the bounds did not pass over: as close as the last sweep allows, from
+        // how far each has moved since, and then by the distance itself.
+        for &i in &self.scratch.near {
             let depth = charted(depths[i]);
-            *force = if banks
-                && part[i]
-                && !(self.scratch.eligible[i] && self.clear_of_banks(roster, i, depth))
-            {
-                self.bank(chart, roster, i, depth)
-            } else {
-                ExternalForce::ZERO
-            };
+            if !(self.scratch.eligible[i] && self.clear_of_banks(roster, i, depth)) {
+                forces[i] = self.bank(chart, roster, i, depth);
+            }
         }
         if ships {
             self.ships(roster, reach_m, depths, &mut forces);
@@ -163,43 +189,119 @@ impl Confined {
         roster.fleet_mut().external = forces;
     }
 
-    /// Each ship's hull (`ship_hulls`) and whether it takes part with a finite position
-    /// (`scratch.eligible`); returns the widest range, north or east, of any pair.
-    fn prepare(&mut self, roster: &Roster, part: &[bool]) -> f64 {
+    /// Each ship's hull (`ship_hulls`) and length, found again when the roster's ships
+    /// changed.
+    fn hulls_for(&mut self, roster: &Roster) {
         let n = roster.len();
-        let fleet = roster.fleet();
-        if self.ship_hulls_for != Some(roster.generation()) || self.ship_hulls.len() != n {
-            // Ships of one model are usually listed together: the last model's hull is
-            // kept at hand rather than looked up again.
-            let mut last: Option<(*const ShipModel, usize)> = None;
-            let mut ship_hulls = std::mem::take(&mut self.ship_hulls);
-            ship_hulls.clear();
-            for i in 0..n {
-                let own = &roster.entry(i).model;
-                let k = match last {
-                    Some((model, k)) if std::ptr::eq(model, Arc::as_ptr(own)) => k,
-                    _ => self.hull(own),
-                };
-                last = Some((Arc::as_ptr(own), k));
-                ship_hulls.push(k);
-            }
-            self.ship_hulls = ship_hulls;
-            self.ship_hulls_for = Some(roster.generation());
+        if self.ship_hulls_for == Some(roster.generation()) && self.ship_hulls.len() == n {
+            return;
         }
+        // Ships of one model are usually listed together: the last model's hull is kept
+        // at hand rather than looked up again.
+        let mut last: Option<(*const ShipModel, usize)> = None;
+        let mut ship_hulls = std::mem::take(&mut self.ship_hulls);
+        ship_hulls.clear();
+        for i in 0..n {
+            let own = &roster.entry(i).model;
+            let k = match last {
+                Some((model, k)) if std::ptr::eq(model, Arc::as_ptr(own)) => k,
+                _ => self.hull(own),
+            };
+            last = Some((Arc::as_ptr(own), k));
+            ship_hulls.push(k);
+        }
+        self.ship_lengths.clear();
+        self.ship_lengths.extend(
+            ship_hulls
+                .iter()
+                .map(|&k| self.hull_list[k].0.spec.particulars.length_m),
+        );
+        self.ship_hulls = ship_hulls;
+        self.ship_hulls_for = Some(roster.generation());
+    }
+
+    /// The tick's one pass over the fleet: whether each ship takes part with a finite
+    /// position (`scratch.eligible`), whether an eligible ship has moved [`MARGIN_M`]/2
+    /// or more north or east since the last sweep (or there is no list: then the list
+    /// does not hold), and, by the list's bounds, the ships that may be near a bank
+    /// (`scratch.near`, meaningful only while the list holds). Returns the widest range,
+    /// north or east, of any pair, and whether a ship moved so.
+    ///
+    /// One pass rather than three, each over the whole fleet: this runs for every ship
+    /// at every tick, and most ships need nothing else.
+    fn survey(
+        &mut self,
+        fleet: &Fleet,
+        part: &[bool],
+        depths: &[Depth],
+        banks: bool,
+    ) -> (f64, bool) {
+        let n = fleet.len();
+        let states = &fleet.states[..n];
+        let (part, depths) = (&part[..n], &depths[..n]);
+        let lengths = &self.ship_lengths[..n];
+        let nb = &self.neighbours;
+        self.scratch.eligible.clear();
+        self.scratch.eligible.resize(n, false);
+        // (A slice, not the vector: its length known here, the loop checks no index.)
+        let eligible = &mut self.scratch.eligible[..n];
+        let near = &mut self.scratch.near;
+        near.clear();
         let mut longest: f64 = 1.0;
-        let eligible = &mut self.scratch.eligible;
-        eligible.clear();
-        for ((&takes_part, s), &k) in part.iter().zip(&fleet.states).zip(&self.ship_hulls) {
-            if takes_part {
-                let own = &self.hull_list[k].0;
-                longest = longest.max(own.spec.particulars.length_m);
+        let listed = nb.valid && nb.at.len() == n && nb.bank_limit.len() == n;
+        if !listed {
+            for i in 0..n {
+                let s = &states[i];
+                eligible[i] = part[i] && finite(s.x_m, s.y_m);
+                if part[i] && lengths[i] > longest {
+                    longest = lengths[i];
+                }
             }
-            eligible.push(takes_part && s.x_m.is_finite() && s.y_m.is_finite());
+            return (range_m(longest), true);
         }
-        // No pair farther apart than this in north or east is in range (the widest of
-        // `physics::interaction`'s ranges for two of the longest ships): such pairs are
-        // passed over here, as `interaction_force` would return zero for them.
-        2.0 * longest * LONGITUDINAL_RANGE.max(LATERAL_RANGE)
+        let (at, limits) = (&nb.at[..n], &nb.bank_limit[..n]);
+        let half = 0.5 * MARGIN_M;
+        let mut moved = false;
+        for i in 0..n {
+            let s = &states[i];
+            let takes_part = part[i];
+            // Within half the margin of where it was at the sweep (a finite place), and so
+            // finite itself: most ships, which need no test of their own for that.
+            let [x, y] = at[i];
+            let still = (s.x_m - x).abs() < half && (s.y_m - y).abs() < half;
+            let e = takes_part && (still || finite(s.x_m, s.y_m));
+            eligible[i] = e;
+            // (`f64::max` without its NaN handling: a length is a positive number.)
+            if takes_part && lengths[i] > longest {
+                longest = lengths[i];
+            }
+            moved |= e && !still;
+            if looks_near(banks, takes_part, e, limits[i], s.u_mps, depths[i]) {
+                near.push(i);
+            }
+        }
+        (range_m(longest), moved)
+    }
+
+    /// The ships that may be near a bank by the list's bounds (`scratch.near`), after a
+    /// sweep.
+    fn find_near(&mut self, fleet: &Fleet, part: &[bool], depths: &[Depth], banks: bool) {
+        let nb = &self.neighbours;
+        let near = &mut self.scratch.near;
+        near.clear();
+        for (i, s) in fleet.states.iter().enumerate() {
+            let limit = nb.bank_limit[i];
+            if looks_near(
+                banks,
+                part[i],
+                self.scratch.eligible[i],
+                limit,
+                s.u_mps,
+                depths[i],
+            ) {
+                near.push(i);
+            }
+        }
     }
 
     /// Whether eligible ship `i` is certainly beyond the reach of every bank: its distance
@@ -349,14 +451,22 @@ impl Confined {
                 .map(|&(a, b)| offset_to_segment(p, a, b).1)
                 .fold(f64::INFINITY, f64::min)
         }));
+        // The list holds while no eligible ship has moved MARGIN_M/2 north or east: so
+        // less than √2 × MARGIN_M/2 < 1.5 × MARGIN_M/2 (as `clear_of_banks` takes it).
+        let moves_m = 1.5 * (0.5 * MARGIN_M);
+        let (hulls, hull_list) = (&self.ship_hulls, &self.hull_list);
+        nb.bank_limit.clear();
+        nb.bank_limit
+            .extend(nb.bank_clear.iter().zip(hulls).map(|(&clear_m, &k)| {
+                let beam_m = hull_list[k].0.spec.particulars.beam_m;
+                crate::physics::bank::reach_limit(beam_m, clear_m - moves_m)
+            }));
         let listed_to_m = reach_m + MARGIN_M;
         let cell_m = listed_to_m;
+        // A cell's key (see [`cell_key`]).
         let cell = |i: usize| {
             let s = &fleet.states[i];
-            (
-                libm::floor(s.x_m / cell_m) as i64,
-                libm::floor(s.y_m / cell_m) as i64,
-            )
+            cell_key(s.x_m / cell_m, s.y_m / cell_m)
         };
         // Last sweep's order first (the ships still there, with their new cells), then the
         // rest; sorted stably, which costs little when few ships changed cells.
@@ -388,42 +498,45 @@ impl Confined {
             }
         }
         // Each ship's candidates, gathered cell by cell, then laid out by ship.
-        let mut found: Vec<(usize, usize)> = Vec::new();
+        let mut found = std::mem::take(&mut self.scratch.found);
+        found.clear();
         // For each row of neighbouring cells (north −1, 0, +1) a cursor into `cells` that
         // only moves forward: the cells are visited in key order, so the first neighbour
         // (n + dn, e − 1) of each row only grows. The whole sweep is linear in the cells.
         let mut cursor = [0usize; 3];
-        let mut block = Vec::new();
-        for &((cn, ce), from, to) in &cells {
-            block.clear();
+        for &(key, from, to) in &cells {
+            // A row's three cells are neighbours in key order, and their ships one run of
+            // `order`: each row is a range of it (gathering them into a list cost more
+            // than the rest of the sweep in a fleet spread one ship a cell).
+            let mut rows = [(0usize, 0usize); 3];
             for (row, dn) in (-1i64..=1).enumerate() {
-                let first = (cn + dn, ce - 1);
-                let last = (cn + dn, ce + 1);
+                let first = key + dn * CELL_ROW - 1;
+                let last = key + dn * CELL_ROW + 1;
                 let c = &mut cursor[row];
                 while *c < cells.len() && cells[*c].0 < first {
                     *c += 1;
                 }
-                for &(key, a, b) in &cells[*c..] {
-                    if key > last {
-                        break;
-                    }
-                    block.extend(order[a..b].iter().map(|&(_, j)| j));
+                let mut end = *c;
+                while end < cells.len() && cells[end].0 <= last {
+                    end += 1;
+                }
+                if end > *c {
+                    rows[row] = (cells[*c].1, cells[end - 1].2);
                 }
             }
             for &(_, i) in &order[from..to] {
                 let own = &fleet.states[i];
-                found.extend(
-                    block
-                        .iter()
-                        .copied()
-                        .filter(|&j| {
-                            let s = &fleet.states[j];
-                            j != i
-                                && (s.x_m - own.x_m).abs() <= listed_to_m
-                                && (s.y_m - own.y_m).abs() <= listed_to_m
-                        })
-                        .map(|j| (i, j)),
-                );
+                for &(a, b) in &rows {
+                    for &(_, j) in &order[a..b] {
+                        let s = &fleet.states[j];
+                        if j != i
+                            && (s.x_m - own.x_m).abs() <= listed_to_m
+                            && (s.y_m - own.y_m).abs() <= listed_to_m
+                        {
+                            found.push((i, j));
+                        }
+                    }
+                }
             }
         }
         // By ship, each ship's candidates in index order: the order its force is summed in.
@@ -457,30 +570,69 @@ impl Confined {
         self.scratch.order = order;
         self.scratch.listed = listed;
         self.scratch.cells = cells;
+        self.scratch.found = found;
     }
 }
 
 impl Neighbours {
-    /// Whether the list still holds every pair within `reach_m` of each other: made for
-    /// the same ships and range, and no eligible ship has moved [`MARGIN_M`]/2 or more
-    /// north or east since (two ships closing by less than the margin cannot have come
-    /// into range from off the list).
-    fn holds(&self, generation: u64, eligible: &[bool], reach_m: f64, fleet: &Fleet) -> bool {
-        if !(self.valid
+    /// Whether the list still holds every pair within `reach_m` of each other, given
+    /// that no eligible ship has moved [`MARGIN_M`]/2 or more north or east since the
+    /// sweep ([`Confined::survey`] looks): made for the same ships and range (two ships
+    /// closing by less than the margin cannot have come into range from off the list).
+    fn holds(&self, generation: u64, eligible: &[bool], reach_m: f64) -> bool {
+        self.valid
             && self.generation == generation
             && self.eligible == eligible
-            && self.listed_to_m == reach_m + MARGIN_M)
-        {
-            return false;
-        }
-        let half = 0.5 * MARGIN_M;
-        !fleet
-            .states
-            .iter()
-            .zip(&self.at)
-            .zip(eligible)
-            .any(|((s, &[x, y]), &e)| e && !((s.x_m - x).abs() < half && (s.y_m - y).abs() < half))
+            && self.listed_to_m == reach_m + MARGIN_M
     }
+}
+
+/// No pair farther apart than this in north or east is in range (the widest of
+/// `physics::interaction`'s ranges for two ships of length `longest`): such pairs are
+/// passed over here, as `interaction_force` would return zero for them.
+fn range_m(longest: f64) -> f64 {
+    2.0 * longest * LONGITUDINAL_RANGE.max(LATERAL_RANGE)
+}
+
+/// Whether a ship's bank force must be looked at: the effect acts, the ship takes part,
+/// and it is not an eligible ship that its bound (`Neighbours::bank_limit`, one product)
+/// passes over as beyond every bank's reach.
+fn looks_near(
+    banks: bool,
+    part: bool,
+    eligible: bool,
+    limit: f64,
+    u_mps: f64,
+    depth: Depth,
+) -> bool {
+    banks
+        && part
+        && !(eligible && crate::physics::bank::reach_limit_holds(limit, u_mps, charted(depth)))
+}
+
+/// The key of a cell of the sweep's grid: [`CELL_ROW`] × its row north plus its column
+/// east, which orders the cells as the pairs (row, column) would, in one comparison
+/// (the sweep compares keys for every cell it visits). `n` and `e` are a ship's place in
+/// cells; rows and columns are held within ±2³⁰ (a billion cells, beyond any chart),
+/// so that a neighbour's column never reaches another row: cells beyond merge, and the
+/// pairs there are still all found, as their distances decide.
+fn cell_key(n: f64, e: f64) -> i64 {
+    const HELD: f64 = (1u64 << 30) as f64;
+    let row = libm::floor(n).clamp(-HELD, HELD) as i64;
+    let column = libm::floor(e).clamp(-HELD, HELD) as i64;
+    row * CELL_ROW + column
+}
+
+/// One row of the sweep's grid in a cell's key ([`cell_key`]).
+const CELL_ROW: i64 = 1 << 32;
+
+/// Whether `x` and `y` are both finite: x − x is 0 for a finite x and NaN for an infinite
+/// one or a NaN (two subtractions and a comparison, where `is_finite` tests each one's
+/// bits: this is asked of every ship at every tick).
+#[inline]
+#[allow(clippy::eq_op)] // x − x is the point: 0 or NaN.
+fn finite(x: f64, y: f64) -> bool {
+    (x - x) + (y - y) == 0.0
 }
 
 /// A charted depth's metres; `None` off every depth area (or on land).

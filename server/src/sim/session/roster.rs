@@ -361,13 +361,17 @@ impl Roster {
     /// no part (new this tick, or frozen), and the fleet itself.
     pub fn contact_view(&mut self) -> (Vec<&str>, Vec<bool>, &mut Fleet) {
         let ids = self.ships.iter().map(|s| s.id.as_str()).collect();
-        let skip = self
-            .fresh
+        let skip = self.skips().collect();
+        (ids, skip, &mut self.fleet)
+    }
+
+    /// By fleet index, whether each ship sits the contacts and forces out: new this
+    /// tick, or frozen (an exact-size iterator, for a fleet's worth of flags a tick).
+    pub fn skips(&self) -> impl ExactSizeIterator<Item = bool> + '_ {
+        self.fresh
             .iter()
             .zip(&self.fleet.frozen)
             .map(|(&fresh, &frozen)| fresh || frozen)
-            .collect();
-        (ids, skip, &mut self.fleet)
     }
 
     /// The states of the ships at `(tick, sim time, wall time)`, ordered by id, in the

@@ -50,6 +50,8 @@ pub(super) struct UnderKeel {
     generation: Option<u64>,
     /// The depths under the ships this tick, by fleet index (kept for its memory).
     depths: Vec<Depth>,
+    /// The ships whose depth changed this tick (kept for its memory).
+    changed: Vec<usize>,
 }
 
 /// Models kept before the cache is emptied: charts have tens of depth areas, not this.
@@ -78,30 +80,55 @@ impl UnderKeel {
             self.chosen_for.resize(n, UNCHOSEN);
             self.generation = Some(roster.generation());
         }
+        // First every depth, in one tight pass over the fleet (every ship, every tick;
+        // slices of the fleet's length, so that no index is checked), then the few ships
+        // whose depth changed, in index order.
         self.depths.clear();
+        self.depths.resize(n, Depth::Unknown);
+        let mut changed = std::mem::take(&mut self.changed);
+        changed.clear();
+        let states = &roster.fleet().states[..n];
+        let (depths, chosen_for) = (&mut self.depths[..n], &mut self.chosen_for[..n]);
         for i in 0..n {
-            let s = &roster.fleet().states[i];
+            let s = &states[i];
             let at = [s.x_m, s.y_m];
             let depth = read(i, at).unwrap_or_else(|| chart.index.depth_at(at));
-            self.depths.push(depth);
+            depths[i] = depth;
             let key = depth_key(depth);
-            if self.chosen_for[i] == key {
-                continue;
+            if chosen_for[i] != key {
+                chosen_for[i] = key;
+                changed.push(i);
             }
-            self.chosen_for[i] = key;
+        }
+        // The last model made or found, kept at hand: when the depths change all at once
+        // (the first tick on a chart), ships of one model over one depth sit together,
+        // and each would otherwise hash its way to the same model.
+        let mut last: Option<((*const ShipModel, u64), Arc<ShipModel>)> = None;
+        for &i in &changed {
             let entry = roster.entry(i);
-            let want = corrected_depth(&entry.model, depth);
+            let want = corrected_depth(&entry.model, self.depths[i]);
             if want == entry.corrected {
                 continue;
             }
             let own = entry.model.clone();
             let model = match want {
                 None => own.clone(),
-                Some(h) => self.model(&own, h),
+                Some(h) => {
+                    let key = (Arc::as_ptr(&own), h.to_bits());
+                    match &last {
+                        Some((k, m)) if *k == key => m.clone(),
+                        _ => {
+                            let m = self.model(&own, h);
+                            last = Some((key, m.clone()));
+                            m
+                        }
+                    }
+                }
             };
             roster.fleet_mut().models[i] = model;
             roster.entry_mut(i).corrected = want;
         }
+        self.changed = changed;
         &self.depths
     }
 
