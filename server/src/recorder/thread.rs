@@ -162,9 +162,11 @@ fn run(
             Ok(frame) => {
                 if let Some(rec) = recording.as_mut() {
                     let start = Instant::now();
-                    let serialised = frame.encode_states();
+                    let serialised = frame.serialise_spent();
                     let written = rec.write_frame(&frame);
-                    stages::add(Stage::Mcap, start.elapsed().saturating_sub(serialised));
+                    // The states' JSON it made is the serialise stage's.
+                    let made = frame.serialise_spent().saturating_sub(serialised);
+                    stages::add(Stage::Mcap, start.elapsed().saturating_sub(made));
                     match written {
                         Ok(()) => status.update(|s| {
                             s.messages_written = rec.messages_written();

@@ -4,6 +4,7 @@
 //! (recorder, Zenoh publisher, the HTTP API's latest snapshot, the live Foxglove view);
 //! a sink must never block the loop.
 
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, OnceLock};
 use std::time::{Duration, Instant};
 
@@ -48,81 +49,49 @@ pub struct TickFrame {
 }
 
 impl TickFrame {
-    /// The JSON of `states[i]`, exactly as `serde_json` writes a `ShipState`. The first
-    /// call serialises every state of the frame once, for all sinks: the recorder and the
-    /// Zenoh publisher each wrote all of them before (at 20 000 ships, 11 MB a tick).
+    /// The JSON of `states[i]`, exactly as `serde_json` writes a `ShipState`, made once
+    /// for all sinks by the first that asks, and only for the states some sink asks for:
+    /// the ships with keys and channels of their own, and the fleet's only while a JSON
+    /// client subscribes to it (the recording's fleet channel is protobuf). Making every
+    /// state's JSON on the first call cost 0.6 µs a ship-tick at 20 000 ships for the
+    /// 1 000 that needed it (docs/performance.md, session 16).
     /// A frame's states must not change once a sink has it (the sinks get it as an `Arc`).
     pub fn state_json(&self, i: usize) -> &[u8] {
-        let mut spent = Duration::ZERO;
-        let encoded = self.encoded(&mut spent);
-        let start = if i == 0 { 0 } else { encoded.ends[i - 1] };
-        &encoded.bytes[start..encoded.ends[i]]
-    }
-
-    /// Makes the states' JSON if no sink has yet, and returns the time this call spent
-    /// making it (zero if it was made already, or by another thread while this one
-    /// waited): a sink takes it out of its own stage (`crate::stages`).
-    pub fn encode_states(&self) -> Duration {
-        let mut spent = Duration::ZERO;
-        self.encoded(&mut spent);
-        spent
-    }
-
-    fn encoded(&self, spent: &mut Duration) -> &Encoded {
-        self.states_json.0.get_or_init(|| {
+        let cells = self
+            .states_json
+            .cells
+            .get_or_init(|| (0..self.states.len()).map(|_| OnceLock::new()).collect());
+        cells[i].get_or_init(|| {
             let start = Instant::now();
-            let mut e = Encoded::take();
-            for state in &self.states {
-                state.write_json(&mut e.bytes);
-                e.ends.push(e.bytes.len());
-            }
-            *spent = start.elapsed();
-            stages::add(Stage::Serialise, *spent);
-            e
+            let mut bytes = Vec::with_capacity(640);
+            self.states[i].write_json(&mut bytes);
+            let spent = start.elapsed();
+            stages::add(Stage::Serialise, spent);
+            self.states_json
+                .spent_ns
+                .fetch_add(spent.as_nanos() as u64, Ordering::Relaxed);
+            bytes.into_boxed_slice()
         })
     }
-}
 
-/// The states' JSON of one frame, made on first use. A clone starts empty, so that a
-/// frame copied and then changed (tests, replay) never carries stale bytes.
-#[derive(Default)]
-pub struct StatesJson(OnceLock<Encoded>);
-
-#[derive(Default)]
-struct Encoded {
-    bytes: Vec<u8>,
-    /// End of each state's bytes.
-    ends: Vec<usize>,
-}
-
-/// Buffers of frames gone, for the next frames: a 20 000-ship frame's JSON is 12 MB, and
-/// allocating and freeing that every tick (the allocator maps and unmaps it) costs page
-/// faults and cross-core TLB flushes that slowed the tick loop.
-static SPARE: std::sync::Mutex<Vec<Encoded>> = std::sync::Mutex::new(Vec::new());
-
-/// Spare buffers kept: about the frames the sinks hold at once when they keep up.
-const SPARE_BUFFERS: usize = 4;
-
-impl Encoded {
-    fn take() -> Encoded {
-        let spare = SPARE.lock().ok().and_then(|mut spare| spare.pop());
-        let mut e = spare.unwrap_or_default();
-        e.bytes.clear();
-        e.ends.clear();
-        e
+    /// The time spent so far making this frame's JSON, by every sink: a sink takes what
+    /// it spent out of its own stage (`crate::stages`).
+    pub fn serialise_spent(&self) -> Duration {
+        Duration::from_nanos(self.states_json.spent_ns.load(Ordering::Relaxed))
     }
 }
 
-impl Drop for StatesJson {
-    fn drop(&mut self) {
-        if let Some(e) = self.0.take() {
-            if let Ok(mut spare) = SPARE.lock() {
-                if spare.len() < SPARE_BUFFERS {
-                    spare.push(e);
-                }
-            }
-        }
-    }
+/// One state's JSON, made on first use.
+type StateJson = OnceLock<Box<[u8]>>;
+
+/// The states' JSON of one frame, each made on first use. A clone starts empty, so that
+/// a frame copied and then changed (tests, replay) never carries stale bytes.
+#[derive(Default)]
+pub struct StatesJson {
+    /// A cell per state, made when a state's JSON is first asked for.
+    cells: OnceLock<Box<[StateJson]>>,
+    /// Nanoseconds spent making them.
+    spent_ns: AtomicU64,
 }
 
 impl Clone for StatesJson {
@@ -133,8 +102,11 @@ impl Clone for StatesJson {
 
 impl std::fmt::Debug for StatesJson {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let made = self.0.get().map(|e| e.bytes.len());
-        f.debug_struct("StatesJson").field("bytes", &made).finish()
+        let made = self
+            .cells
+            .get()
+            .map(|cells| cells.iter().filter(|c| c.get().is_some()).count());
+        f.debug_struct("StatesJson").field("made", &made).finish()
     }
 }
 

@@ -103,9 +103,12 @@ impl Publishing {
                         // gets one ship this frame (it still comes online).
                         self.behind = !frames.is_empty();
                         let start = std::time::Instant::now();
-                        let serialised = frame.encode_states();
+                        let serialised = frame.serialise_spent();
                         self.publish(&frame).await;
-                        let spent = start.elapsed().saturating_sub(serialised);
+                        // The states' JSON it made is the serialise stage's (another
+                        // sink's meanwhile is taken out too: a profiling figure).
+                        let made = frame.serialise_spent().saturating_sub(serialised);
+                        let spent = start.elapsed().saturating_sub(made);
                         crate::stages::add(crate::stages::Stage::Zenoh, spent);
                     }
                     None => break,
