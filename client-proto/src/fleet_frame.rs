@@ -65,7 +65,7 @@ pub const F64_COLUMNS: [&str; 21] = [
 ];
 
 /// A ship's u64 and f64 columns, in order, the f64s as their bits.
-fn words(s: &ShipState) -> [u64; WORDS] {
+pub(crate) fn words(s: &ShipState) -> [u64; WORDS] {
     [
         s.tick,
         s.seq,

@@ -4,7 +4,7 @@
 //! Each stage adds the time its work took, on the thread that did it, to one counter of
 //! the process: the fleet step (`physics`), the contacts and the forces of confined water
 //! (`contacts`), the frame's copy of every ship's state (`snapshot`), the states' JSON
-//! (`serialise`, made once a frame by whichever sink asks first), the Zenoh publication
+//! (`serialise`, each made once by whichever sink asks for it first), the Zenoh publication
 //! (`zenoh`) and the MCAP recording with its compression (`mcap`). Process-wide counters
 //! rather than a handle passed around, because the stages live in modules that otherwise
 //! share nothing (the session, the recorder thread, the Zenoh task), and a profile is of

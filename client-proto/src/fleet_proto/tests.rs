@@ -69,39 +69,16 @@ fn varied(n: usize) -> Vec<ShipState> {
         .collect()
 }
 
-/// Every field of every state, as bits where it is a real.
-fn bits(s: &ShipState) -> (String, String, Vec<u64>, ShipStatus, bool, Option<u64>) {
-    let reals = [
-        s.sim_time_s,
-        s.lat_deg,
-        s.lon_deg,
-        s.x_m,
-        s.y_m,
-        s.heading_deg,
-        s.u_mps,
-        s.v_mps,
-        s.r_degps,
-        s.speed_mps,
-        s.sog_kn,
-        s.cog_deg,
-        s.drift_deg,
-        s.stw_kn,
-        s.apparent_wind_speed_mps,
-        s.apparent_wind_angle_deg,
-        s.rudder_deg,
-        s.rudder_order_deg,
-        s.rps,
-        s.rps_order,
-    ];
-    let mut words = vec![s.tick, s.seq, s.wall_time_unix_ms];
-    words.extend(reals.iter().map(|v| v.to_bits()));
+/// Every field of every state, the reals as their bits (the fleet frame's columns, whose
+/// last is the held heading or 0, so its presence is kept beside them).
+fn bits(s: &ShipState) -> (String, String, Vec<u64>, ShipStatus, bool, bool) {
     (
         s.id.clone(),
         s.model.clone(),
-        words,
+        crate::fleet_frame::words(s).to_vec(),
         s.status,
         s.autopilot.engaged,
-        s.autopilot.heading_deg.map(f64::to_bits),
+        s.autopilot.heading_deg.is_some(),
     )
 }
 
