@@ -6,9 +6,7 @@
 // the infinities) as the strings "-0", "NaN", "Infinity", "-Infinity".
 // Exits non-zero with the reason when a schema or a message does not decode.
 // Usage: node decode-protobuf.mjs FILE.mcap
-import { open } from "node:fs/promises";
-import { McapIndexedReader } from "@mcap/core";
-import zstd from "@foxglove/wasm-zstd";
+import { openIndexed } from "./open-indexed.mjs";
 import protobufjs from "protobufjs";
 import descriptor from "protobufjs/ext/descriptor/index.js";
 
@@ -17,32 +15,17 @@ if (!path) {
   console.error("usage: node decode-protobuf.mjs FILE.mcap");
   process.exit(2);
 }
-await zstd.isLoaded;
-const file = await open(path, "r");
-const readable = {
-  size: async () => BigInt((await file.stat()).size),
-  read: async (offset, length) => {
-    const buffer = new Uint8Array(Number(length));
-    const { bytesRead } = await file.read(buffer, 0, buffer.length, Number(offset));
-    if (bytesRead !== buffer.length) {
-      throw new Error(`short read at ${offset}: ${bytesRead} of ${length}`);
-    }
-    return buffer;
-  },
-};
 const special = (_key, value) => {
   if (typeof value !== "number") return value;
   if (Object.is(value, -0)) return "-0";
   if (!Number.isFinite(value)) return String(value);
   return value;
 };
+let file;
 try {
-  const reader = await McapIndexedReader.Initialize({
-    readable,
-    decompressHandlers: {
-      zstd: (data, size) => zstd.decompress(data, Number(size)),
-    },
-  });
+  const opened = await openIndexed(path);
+  file = opened.file;
+  const reader = opened.reader;
   const types = new Map();
   for (const [id, channel] of reader.channelsById) {
     if (channel.messageEncoding !== "protobuf") continue;
@@ -75,5 +58,5 @@ try {
   console.error(String(e?.stack ?? e));
   process.exit(1);
 } finally {
-  await file.close();
+  await file?.close();
 }

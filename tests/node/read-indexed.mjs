@@ -4,35 +4,18 @@
 //    "metadata": [name...], "attachments": [name...]}
 // Exits non-zero with the reader's message when it refuses the file.
 // Usage: node read-indexed.mjs FILE.mcap
-import { open } from "node:fs/promises";
-import { McapIndexedReader } from "@mcap/core";
-import zstd from "@foxglove/wasm-zstd";
+import { openIndexed } from "./open-indexed.mjs";
 
 const path = process.argv[2];
 if (!path) {
   console.error("usage: node read-indexed.mjs FILE.mcap");
   process.exit(2);
 }
-await zstd.isLoaded;
-const file = await open(path, "r");
-const readable = {
-  size: async () => BigInt((await file.stat()).size),
-  read: async (offset, length) => {
-    const buffer = new Uint8Array(Number(length));
-    const { bytesRead } = await file.read(buffer, 0, buffer.length, Number(offset));
-    if (bytesRead !== buffer.length) {
-      throw new Error(`short read at ${offset}: ${bytesRead} of ${length}`);
-    }
-    return buffer;
-  },
-};
+let file;
 try {
-  const reader = await McapIndexedReader.Initialize({
-    readable,
-    decompressHandlers: {
-      zstd: (data, size) => zstd.decompress(data, Number(size)),
-    },
-  });
+  const opened = await openIndexed(path);
+  file = opened.file;
+  const reader = opened.reader;
   const channels = {};
   for (const [, channel] of reader.channelsById) {
     channels[channel.topic] = reader.schemasById.get(channel.schemaId)?.name ?? "";
@@ -61,5 +44,5 @@ try {
   console.error(`@mcap/core: ${e.message}`);
   process.exit(1);
 } finally {
-  await file.close();
+  await file?.close();
 }
