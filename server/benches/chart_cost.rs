@@ -88,11 +88,15 @@ fn main() {
         for b in 0..TICKS / BLOCK {
             for j in 0..cases.len() {
                 let k = (b + j) % cases.len();
-                black_box(sessions[k].advance(0, false));
+                let frame = black_box(sessions[k].advance(0, false));
+                // As the tick loop does: the next frame is written over this one's
+                // states (outside the timing: the loop drops its frames between ticks).
+                sessions[k].recycle(frame.states);
                 for _ in 0..BLOCK {
                     let start = Instant::now();
-                    black_box(sessions[k].advance(0, false));
+                    let frame = black_box(sessions[k].advance(0, false));
                     round[k].push(start.elapsed().as_secs_f64() * 1e3);
+                    sessions[k].recycle(frame.states);
                 }
             }
         }

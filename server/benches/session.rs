@@ -60,8 +60,10 @@ fn ticks(c: &mut Criterion) {
                         age = 0;
                     }
                     let start = Instant::now();
-                    black_box(s.advance(0, false));
+                    let frame = black_box(s.advance(0, false));
                     timed += start.elapsed();
+                    // As the tick loop does: the next frame reuses these states.
+                    s.recycle(frame.states);
                     age += 1;
                 }
                 timed

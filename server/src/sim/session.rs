@@ -111,6 +111,9 @@ pub struct Session {
     outbox: Outbox,
     /// Accepted changes for the next tick boundary, and the ticks done.
     inbox: Inbox,
+    /// The states of a frame no sink holds any more, written over by the next frame
+    /// ([`Session::recycle`]).
+    spare_states: Vec<ShipState>,
 }
 
 impl Session {
@@ -135,6 +138,7 @@ impl Session {
             cluster: Cluster::default(),
             outbox: Outbox::default(),
             inbox: Inbox::default(),
+            spare_states: Vec::new(),
         })
     }
 
@@ -519,6 +523,15 @@ impl Session {
             .manoeuvre(id, mid, cancel.as_deref(), at, &mut self.outbox)
     }
 
+    /// Gives back the states of a frame that no sink holds any more: the next frame is
+    /// written over them, its allocations used again (what they held does not matter:
+    /// every field is written).
+    pub fn recycle(&mut self, states: Vec<ShipState>) {
+        if states.capacity() > self.spare_states.capacity() {
+            self.spare_states = states;
+        }
+    }
+
     /// Applies everything accepted since the last tick, advances the fleet by one tick
     /// (except before the first frame, which shows the initial states) and returns the
     /// frame of the new tick.
@@ -579,13 +592,18 @@ impl Session {
             tick,
             sim_time_s,
             wall_time_unix_ms,
-            states: self.roster.states(
-                (tick, sim_time_s, wall_time_unix_ms),
-                self.env.field(),
-                &self.plane,
-                |id| pilots.autopilot_status(id),
-                |id| waters.is_aground(id),
-            ),
+            states: {
+                let mut states = std::mem::take(&mut self.spare_states);
+                self.roster.states_into(
+                    (tick, sim_time_s, wall_time_unix_ms),
+                    self.env.field(),
+                    &self.plane,
+                    |id| pilots.autopilot_status(id),
+                    |id| waters.is_aground(id),
+                    &mut states,
+                );
+                states
+            },
             helm: drained.helm,
             events: drained.events,
             removed: drained.removed,

@@ -46,6 +46,45 @@ pub fn ship_state(
     env: &Environment,
     plane: &SessionPlane,
 ) -> ShipState {
+    let (id, model) = (stamp.id.to_owned(), stamp.model.to_owned());
+    with_names(stamp, s, orders, env, plane, id, model)
+}
+
+/// [`ship_state`] written over `slot`, a state of an earlier frame: the id and the model
+/// are copied into its strings (not at all when they are the same, as they are for a
+/// fleet remade every tick in the same order), so that a frame of 20 000 ships costs no
+/// allocation and no free a ship (`docs/performance.md`, session 17).
+pub fn ship_state_into(
+    stamp: Stamp<'_>,
+    s: &physics::ShipState,
+    orders: &Orders,
+    env: &Environment,
+    plane: &SessionPlane,
+    slot: &mut ShipState,
+) {
+    let id = refill(std::mem::take(&mut slot.id), stamp.id);
+    let model = refill(std::mem::take(&mut slot.model), stamp.model);
+    *slot = with_names(stamp, s, orders, env, plane, id, model);
+}
+
+/// `text` in `buffer`'s allocation.
+fn refill(mut buffer: String, text: &str) -> String {
+    if buffer != text {
+        buffer.clear();
+        buffer.push_str(text);
+    }
+    buffer
+}
+
+fn with_names(
+    stamp: Stamp<'_>,
+    s: &physics::ShipState,
+    orders: &Orders,
+    env: &Environment,
+    plane: &SessionPlane,
+    id: String,
+    model: String,
+) -> ShipState {
     let (sin_psi, cos_psi) = libm::sincos(s.psi_rad);
     let ground_north = s.u_mps * cos_psi - s.v_mps * sin_psi + env.current_north_mps;
     let ground_east = s.u_mps * sin_psi + s.v_mps * cos_psi + env.current_east_mps;
@@ -73,8 +112,8 @@ pub fn ship_state(
         )
     };
     ShipState {
-        id: stamp.id.to_owned(),
-        model: stamp.model.to_owned(),
+        id,
+        model,
         tick: stamp.tick,
         seq: stamp.seq,
         sim_time_s: stamp.sim_time_s,

@@ -5,7 +5,7 @@
 //! alike, so it cancels), d = p₂ − p₁ and w = v₂ − v₁:
 //! TCPA = −(d·w)/|w|² and CPA = |d + w·TCPA| (with |w| = 0: TCPA 0, CPA |d|). A negative
 //! TCPA means the pair is opening: the closest point is behind them. Pairs are found
-//! through a grid of range-sized cells, as the collisions are.
+//! through a grid of cells a quarter of the range across, sorted by cell.
 //!
 //! Each ship keeps its nearest `max_targets` others within range, as an ARPA tracks a
 //! bounded number of targets (IMO MSC.192(79) §5.25.2: 40 for the largest ships); that
@@ -71,6 +71,10 @@ pub struct Cpa {
     /// Own ship i's targets are `targets[start[i]..start[i + 1]]`, closest CPA first.
     start: Vec<u32>,
     targets: Vec<Target>,
+    /// By fleet index, the range² of own ship i's farthest target when it had more
+    /// candidates in range than `max_targets` (infinite otherwise): where the next
+    /// table starts looking ([`CpaWork::start`]).
+    kept_d2: Vec<f64>,
 }
 
 impl Cpa {
@@ -211,9 +215,28 @@ struct Snapshot {
     vel: Vec<[f64; 2]>,
     /// Ships that take part (not skipped, position finite).
     active: Vec<bool>,
+    /// The side of the grid's cells, metres.
+    cell_m: f64,
     /// (cell north, cell east, fleet index) of the active ships, sorted.
     grid: Vec<(i64, i64, u32)>,
+    /// The position of each entry of `grid`, in its order: an own ship's candidates are
+    /// read in one sweep of memory, not at random by fleet index.
+    grid_pos: Vec<[f64; 2]>,
+    /// By fleet index, the range² within which the last table found more than
+    /// `max_targets` candidates for the same ship, widened by [`HINT_MARGIN_M`]
+    /// (infinite: no hint).
+    hint_d2: Vec<f64>,
 }
+
+/// How far beyond its last table's farthest target an own ship first looks. Two ships
+/// close at most ~30 m/s between tables a second or a few apart; a wider margin only
+/// keeps more candidates, a narrower one sends more ships round the whole range again.
+const HINT_MARGIN_M: f64 = 500.0;
+
+/// Cells of the grid a range across: a ship's look over the whole range reads the cells
+/// of a square 2.25 ranges across (5.06 range² where range-sized cells read 9), and a
+/// look as far as its hint far fewer.
+const CELLS_PER_RANGE: f64 = 4.0;
 
 /// A table being built, own ship by own ship.
 #[derive(Debug)]
@@ -225,17 +248,20 @@ pub struct CpaWork {
 }
 
 impl CpaWork {
-    /// Starts the table of the fleet as it is at the end of `tick`.
+    /// Starts the table of the fleet as it is at the end of `tick` (sim time
+    /// `sim_time_s`), from `last`, the table before it, if any (where each ship starts
+    /// looking; the table is the same without it).
     pub fn start(
         ids: &[&str],
         states: &[ShipState],
         skip: &[bool],
         range_m: f64,
         max_targets: u32,
-        tick: u64,
-        sim_time_s: f64,
+        (tick, sim_time_s): (u64, f64),
+        last: Option<&Cpa>,
     ) -> Self {
-        let cell = |v: f64| libm::floor(v / range_m) as i64;
+        let cell_m = range_m / CELLS_PER_RANGE;
+        let cell = |v: f64| libm::floor(v / cell_m) as i64;
         let active: Vec<bool> = (0..states.len())
             .map(|i| !skip[i] && states[i].x_m.is_finite() && states[i].y_m.is_finite())
             .collect();
@@ -244,6 +270,26 @@ impl CpaWork {
             .map(|i| (cell(states[i].x_m), cell(states[i].y_m), i as u32))
             .collect();
         grid.sort_unstable();
+        let grid_pos = grid
+            .iter()
+            .map(|&(_, _, i)| [states[i as usize].x_m, states[i as usize].y_m])
+            .collect();
+        // The last table's reach for the same ship at the same index, under the same
+        // range and count. Only where to look first: a ship that finds fewer than
+        // `max_targets` within it looks over the whole range (`own_ship`).
+        let same = |c: &&Cpa| c.range_m == range_m && c.max_targets == max_targets;
+        let hint_d2 = match last.filter(same) {
+            Some(c) => (0..states.len())
+                .map(|i| match (c.ids.get(i), c.kept_d2.get(i)) {
+                    (Some(id), Some(&d2)) if id == ids[i] && d2.is_finite() => {
+                        let reach = libm::sqrt(d2) + HINT_MARGIN_M;
+                        reach * reach
+                    }
+                    _ => f64::INFINITY,
+                })
+                .collect(),
+            None => vec![f64::INFINITY; states.len()],
+        };
         let mut start = Vec::with_capacity(states.len() + 1);
         start.push(0);
         CpaWork {
@@ -252,7 +298,10 @@ impl CpaWork {
                 pos: states.iter().map(|s| [s.x_m, s.y_m]).collect(),
                 vel: states.iter().map(velocity).collect(),
                 active,
+                cell_m,
                 grid,
+                grid_pos,
+                hint_d2,
             },
             out: Cpa {
                 tick,
@@ -260,6 +309,7 @@ impl CpaWork {
                 range_m,
                 max_targets,
                 start,
+                kept_d2: vec![f64::INFINITY; states.len()],
                 ..Cpa::default()
             },
             near: Vec::new(),
@@ -287,45 +337,36 @@ impl CpaWork {
     }
 
     /// Ship i's nearest `max_targets` within range, closest CPA first.
+    ///
+    /// A ship of a dense fleet first looks only as far as its last table's farthest
+    /// target and a margin: when at least `max_targets` candidates are that near, the
+    /// nearest `max_targets` are among them, exactly those a look over the whole range
+    /// keeps, and far fewer are sorted (a 20 000-ship bench fleet 1 km apart has ~270
+    /// within 5 nm for 40 targets). Otherwise it looks over the whole range.
     fn own_ship(&mut self, i: usize) {
         let s = &self.snap;
         if !s.active[i] {
             return;
         }
         let range = self.out.range_m;
-        let cell = |v: f64| libm::floor(v / range) as i64;
-        let [x, y] = s.pos[i];
-        let (cn, ce) = (cell(x), cell(y));
-        self.near.clear();
-        // The grid is sorted by (north cell, east cell): the three cells of a row are
-        // one run of it, found with one search.
-        for dn in -1..=1 {
-            let row = cn + dn;
-            let from = s.grid.partition_point(|&(n, e, _)| (n, e) < (row, ce - 1));
-            let run = s.grid[from..]
-                .iter()
-                .take_while(|&&(n, e, _)| n == row && e <= ce + 1);
-            for &(_, _, j) in run {
-                if j as usize == i {
-                    continue;
-                }
-                let [xj, yj] = s.pos[j as usize];
-                let (dx, dy) = (xj - x, yj - y);
-                let d2 = dx * dx + dy * dy;
-                if d2 <= range * range {
-                    self.near.push((d2, j));
-                }
-            }
-        }
         let cap = self.out.max_targets as usize;
+        let whole = range * range;
+        let hint = s.hint_d2[i];
+        self.gather(i, hint.min(whole));
+        if hint < whole && self.near.len() < cap {
+            self.gather(i, whole);
+        }
+        let s = &self.snap;
         let nearer = |a: &(f64, u32), b: &(f64, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
-        if self.near.len() > cap {
-            if cap == 0 {
-                self.near.clear();
-            } else {
+        if cap == 0 {
+            self.near.clear();
+        } else if self.near.len() >= cap {
+            if self.near.len() > cap {
                 self.near.select_nth_unstable_by(cap - 1, nearer);
                 self.near.truncate(cap);
             }
+            let farthest = self.near.iter().map(|n| n.0).fold(0.0, f64::max);
+            self.out.kept_d2[i] = farthest;
         }
         let first = self.out.targets.len();
         for &(d2, j) in &self.near {
@@ -344,6 +385,35 @@ impl CpaWork {
                 .total_cmp(&b.cpa_m)
                 .then_with(|| ids[a.other as usize].cmp(&ids[b.other as usize]))
         });
+    }
+
+    /// Ship i's candidates within range² `reach_d2` into `near`, as (range², index).
+    fn gather(&mut self, i: usize, reach_d2: f64) {
+        let s = &self.snap;
+        let [x, y] = s.pos[i];
+        // Every ship within the reach is in these cells: the square around it, widened
+        // by far more than the rounding of the range² test.
+        let reach = libm::sqrt(reach_d2) * (1.0 + 1e-9) + 1e-6;
+        let cell = |v: f64| libm::floor(v / s.cell_m) as i64;
+        let (east_lo, east_hi) = (cell(y - reach), cell(y + reach));
+        self.near.clear();
+        // The grid is sorted by (north cell, east cell): a row's cells are one run of it.
+        for row in cell(x - reach)..=cell(x + reach) {
+            let from = s.grid.partition_point(|&(n, e, _)| (n, e) < (row, east_lo));
+            let to = from + s.grid[from..].partition_point(|&(n, e, _)| (n, e) <= (row, east_hi));
+            // Written whether kept or not, and kept by counting: whether a candidate is
+            // in range is a coin toss for a branch (a third of them are).
+            let base = self.near.len();
+            self.near.resize(base + (to - from), (0.0, 0));
+            let mut kept = base;
+            for (&(_, _, j), &[xj, yj]) in s.grid[from..to].iter().zip(&s.grid_pos[from..to]) {
+                let (dx, dy) = (xj - x, yj - y);
+                let d2 = dx * dx + dy * dy;
+                self.near[kept] = (d2, j);
+                kept += usize::from((d2 <= reach_d2) & (j as usize != i));
+            }
+            self.near.truncate(kept);
+        }
     }
 }
 
@@ -398,8 +468,8 @@ mod tests {
             &[false; 4],
             9260.0,
             40,
-            7,
-            1.0,
+            (7, 1.0),
+            None,
         ))
         .to_table();
         let a: Vec<_> = t.of("a").map(|e| e.other.as_str()).collect();
@@ -416,6 +486,151 @@ mod tests {
         let ids: Vec<_> = t.entries.iter().map(|e| e.id.as_str()).collect();
         assert_eq!(ids, ["a", "a", "astern", "b"]);
         assert_eq!((t.tick, t.max_targets), (7, 40));
+    }
+
+    /// Brute force: every other active ship within range, nearest `cap` by (range²,
+    /// index), as ids in id order.
+    fn nearest(
+        states: &[ShipState],
+        ids: &[&str],
+        i: usize,
+        range: f64,
+        cap: usize,
+    ) -> Vec<String> {
+        let mut near: Vec<(f64, usize)> = (0..states.len())
+            .filter(|&j| j != i)
+            .map(|j| {
+                let (dx, dy) = (states[j].x_m - states[i].x_m, states[j].y_m - states[i].y_m);
+                (dx * dx + dy * dy, j)
+            })
+            .filter(|&(d2, _)| d2 <= range * range)
+            .collect();
+        near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        near.truncate(cap);
+        let mut want: Vec<String> = near.iter().map(|&(_, j)| ids[j].to_owned()).collect();
+        want.sort_unstable();
+        want
+    }
+
+    fn targets_of(table: &Cpa, id: &str) -> Vec<String> {
+        let mut got: Vec<String> = table
+            .reply(id)
+            .targets
+            .into_iter()
+            .map(|t| t.other)
+            .collect();
+        got.sort_unstable();
+        got
+    }
+
+    /// On a square lattice many candidates are exactly as far as each other, so the
+    /// `max_targets` nearest end inside a ring of equal ranges: the kept ones are those
+    /// with the lower fleet index, as the brute force picks them, for every own ship.
+    #[test]
+    fn ties_in_range_are_broken_by_fleet_index_for_every_ship() {
+        let side = 15;
+        let n = side * side;
+        // Fleet indices shuffled over the lattice, so index order is not grid order.
+        let states: Vec<ShipState> = (0..n)
+            .map(|i| {
+                let k = (i * 97) % n;
+                let (r, c) = ((k / side) as f64, (k % side) as f64);
+                at(r * 100.0, c * 100.0, i as f64 * 0.11, 2.0 + (i % 3) as f64)
+            })
+            .collect();
+        let ids: Vec<String> = (0..n).map(|i| format!("t{i:03}")).collect();
+        let refs: Vec<&str> = ids.iter().map(String::as_str).collect();
+        let range = 350.0;
+        // 4 at 100 m, 4 at 141 m, 4 at 200 m, 8 at 224 m: 10 cuts the 224 m ring.
+        for cap in [1, 6, 10, 40] {
+            let work = CpaWork::start(&refs, &states, &[false; 225], range, cap, (1, 1.0), None);
+            let whole = table(work);
+            for i in 0..n {
+                let want = nearest(&states, &refs, i, range, cap as usize);
+                assert_eq!(
+                    targets_of(&whole, refs[i]),
+                    want,
+                    "ship {i}, max_targets {cap}"
+                );
+                let reply = whole.reply(refs[i]);
+                assert!(reply.targets.windows(2).all(|w| {
+                    w[0].cpa_m < w[1].cpa_m || (w[0].cpa_m == w[1].cpa_m && w[0].other < w[1].other)
+                }));
+            }
+        }
+    }
+
+    /// The next table starts each ship's look from the last one's farthest target: it is
+    /// the table made without the last, bit for bit, whether the ships have closed (the
+    /// hint holds), spread apart beyond the margin (fewer than `max_targets` within it:
+    /// the whole range is looked over) or changed places in the fleet.
+    #[test]
+    fn a_table_made_from_the_last_ones_reach_is_the_table_made_afresh() {
+        let n = 900;
+        let lattice = |spacing: f64, shift: usize| -> Vec<ShipState> {
+            (0..n)
+                .map(|i| {
+                    let k = (i + shift) % n;
+                    let (r, c) = ((k / 30) as f64, (k % 30) as f64);
+                    at(
+                        r * spacing + c * 3.0,
+                        c * spacing,
+                        i as f64 * 0.37,
+                        3.0 + (i % 5) as f64,
+                    )
+                })
+                .collect()
+        };
+        let ids: Vec<String> = (0..n).map(|i| format!("s{i:04}")).collect();
+        let refs: Vec<&str> = ids.iter().map(String::as_str).collect();
+        let (range, cap) = (3000.0, 12);
+        let skip = vec![false; n];
+        let first = table(CpaWork::start(
+            &refs,
+            &lattice(300.0, 0),
+            &skip,
+            range,
+            cap,
+            (1, 1.0),
+            None,
+        ));
+        assert!(first.kept_d2.iter().filter(|d| d.is_finite()).count() > 800);
+        for (spacing, shift) in [(290.0, 0), (300.0, 0), (700.0, 0), (300.0, 31)] {
+            let states = lattice(spacing, shift);
+            let hinted = table(CpaWork::start(
+                &refs,
+                &states,
+                &skip,
+                range,
+                cap,
+                (2, 2.0),
+                Some(&first),
+            ));
+            let afresh = table(CpaWork::start(
+                &refs,
+                &states,
+                &skip,
+                range,
+                cap,
+                (2, 2.0),
+                None,
+            ));
+            let json = |c: &Cpa| serde_json::to_string(&c.table(&|_, _| true)).unwrap();
+            assert_eq!(
+                json(&hinted),
+                json(&afresh),
+                "spacing {spacing}, shift {shift}"
+            );
+            assert_eq!(hinted.kept_d2.len(), afresh.kept_d2.len());
+            for i in [0, 1, 450, 899] {
+                let want = nearest(&states, &refs, i, range, cap as usize);
+                assert_eq!(
+                    targets_of(&hinted, refs[i]),
+                    want,
+                    "ship {i}, spacing {spacing}"
+                );
+            }
+        }
     }
 
     /// A dense fleet: each ship keeps its nearest `max_targets`, the same ones a brute
@@ -442,8 +657,16 @@ mod tests {
         let mut skip = vec![false; n];
         skip[17] = true;
         let range = 2000.0;
-        let whole = table(CpaWork::start(&refs, &states, &skip, range, 12, 3, 4.0));
-        let mut work = CpaWork::start(&refs, &states, &skip, range, 12, 3, 4.0);
+        let whole = table(CpaWork::start(
+            &refs,
+            &states,
+            &skip,
+            range,
+            12,
+            (3, 4.0),
+            None,
+        ));
+        let mut work = CpaWork::start(&refs, &states, &skip, range, 12, (3, 4.0), None);
         let mut calls = 1;
         let sliced = loop {
             match work.advance(100) {

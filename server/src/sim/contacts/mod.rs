@@ -302,8 +302,8 @@ impl Contacts {
                     ships.skip,
                     self.settings.cpa_range_m,
                     self.settings.cpa_max_targets,
-                    tick,
-                    sim_time_s,
+                    (tick, sim_time_s),
+                    Some(&self.cpa),
                 ));
             }
             if let Some(work) = &mut self.cpa_work {

@@ -20,7 +20,7 @@ use crate::physics::{
 };
 use crate::sim::geo::SessionPlane;
 use crate::sim::request::validate::{check_create, check_ship_id};
-use crate::sim::snapshot::{ship_state, Orders, Stamp};
+use crate::sim::snapshot::{ship_state, ship_state_into, Orders, Stamp};
 use crate::wall_time::unix_ms_now;
 
 /// A new ship, accepted: its id, physics state and orders, and the state its first frame
@@ -377,47 +377,54 @@ impl Roster {
     /// The states of the ships at `(tick, sim time, wall time)`, ordered by id, in the
     /// surroundings `field`, positioned on `plane`; `autopilot` tells what a ship's
     /// autopilot holds, if one steers it, and `aground` the ships held aground.
-    pub fn states(
+    ///
+    /// Written over `out`, the states of a frame no sink holds any more (or empty): its
+    /// allocation and its ships' strings are used again, where a fresh vector cost a
+    /// 5 MB allocation (page faults on every tick) and two strings a ship at 20 000 ships.
+    pub fn states_into(
         &self,
         (tick, sim_time_s, wall_time_unix_ms): (u64, f64, u64),
         field: &EnvironmentField,
         plane: &SessionPlane,
         autopilot: impl Fn(&str) -> Option<AutopilotStatus>,
         aground: impl Fn(&str) -> bool,
-    ) -> Vec<ShipState> {
+        out: &mut Vec<ShipState>,
+    ) {
         let wind = field.wind_at(sim_time_s);
         let fleet = &self.fleet;
-        self.by_id()
-            .map(|(i, ship)| {
-                let status = if fleet.frozen[i] {
-                    ShipStatus::Frozen
-                } else if aground(&ship.id) {
-                    ShipStatus::Aground
-                } else {
-                    ShipStatus::Ok
-                };
-                let state = &fleet.states[i];
-                let env = field.at(wind, state.x_m, state.y_m);
-                let mut wire = ship_state(
-                    Stamp {
-                        id: &ship.id,
-                        model: fleet.models[i].id(),
-                        tick,
-                        seq: ship.seq,
-                        sim_time_s,
-                        wall_time_unix_ms,
-                        status,
-                    },
-                    state,
-                    &ship.orders,
-                    &env,
-                    plane,
-                );
-                if let Some(status) = autopilot(&ship.id) {
-                    wire.autopilot = status;
+        out.truncate(self.len());
+        for (k, (i, ship)) in self.by_id().enumerate() {
+            let status = if fleet.frozen[i] {
+                ShipStatus::Frozen
+            } else if aground(&ship.id) {
+                ShipStatus::Aground
+            } else {
+                ShipStatus::Ok
+            };
+            let state = &fleet.states[i];
+            let env = field.at(wind, state.x_m, state.y_m);
+            let stamp = Stamp {
+                id: &ship.id,
+                model: fleet.models[i].id(),
+                tick,
+                seq: ship.seq,
+                sim_time_s,
+                wall_time_unix_ms,
+                status,
+            };
+            let wire = match out.get_mut(k) {
+                Some(slot) => {
+                    ship_state_into(stamp, state, &ship.orders, &env, plane, slot);
+                    slot
                 }
-                wire
-            })
-            .collect()
+                None => {
+                    out.push(ship_state(stamp, state, &ship.orders, &env, plane));
+                    out.last_mut().expect("just pushed")
+                }
+            };
+            if let Some(status) = autopilot(&ship.id) {
+                wire.autopilot = status;
+            }
+        }
     }
 }

@@ -522,3 +522,67 @@ fn a_live_steady_approach_in_wind_holds_the_check_helm() {
     let helm = result["approach_rudder_deg"].as_f64().unwrap();
     assert!((helm - check).abs() < 1e-3, "{result}");
 }
+
+/// Frames written over the states of earlier ones (as the tick loop recycles them) are
+/// the frames a session makes afresh, bit for bit, while ships come and go (so that
+/// the ids move between slots and the vector grows and shrinks) and an autopilot
+/// engages.
+#[test]
+fn recycled_frames_are_the_frames_made_afresh() {
+    let script = |s: &mut Session, tick: u64| match tick {
+        0 => {
+            for id in ["m", "c", "x"] {
+                s.create(CreateShip {
+                    speed_mps: Some(1.0),
+                    ..ship(id)
+                })
+                .unwrap();
+            }
+        }
+        3 => {
+            // Sorts first: every slot's id changes.
+            s.create(ship("a")).unwrap();
+            s.engage("m", 45.0, Some(0.5), OrderSource::Http, true)
+                .unwrap();
+        }
+        6 => s.remove("c").unwrap(),
+        8 => {
+            s.remove("a").unwrap();
+            s.remove("x").unwrap();
+        }
+        10 => {
+            s.create(CreateShip {
+                model: "kvlcc2".into(),
+                ..ship("z-longer-than-the-others")
+            })
+            .unwrap();
+        }
+        _ => {}
+    };
+    let (mut fresh, mut recycled) = (session(), session());
+    let mut spare: Vec<Vec<ShipState>> = Vec::new();
+    for tick in 0..14 {
+        script(&mut fresh, tick);
+        script(&mut recycled, tick);
+        let want = fresh.advance(tick, false);
+        if let Some(states) = spare.pop() {
+            recycled.recycle(states);
+        }
+        let got = recycled.advance(tick, false);
+        let bits = |f: &TickFrame| serde_json::to_string(&f.states).unwrap();
+        assert_eq!(bits(&got), bits(&want), "tick {tick}");
+        assert_eq!(got.states, want.states, "tick {tick}");
+        // Two frames in flight, as with a sink one frame behind.
+        spare.insert(0, got.states);
+    }
+    let last = recycled.advance(99, false);
+    assert_eq!(
+        last.states
+            .iter()
+            .map(|s| s.id.as_str())
+            .collect::<Vec<_>>(),
+        ["m", "z-longer-than-the-others"]
+    );
+    assert_eq!(last.states[1].model, "kvlcc2");
+    assert!(last.states[0].autopilot.engaged);
+}

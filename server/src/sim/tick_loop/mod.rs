@@ -14,7 +14,9 @@
 //! - `grid.rs`: the deadline grid against the wall clock, and joining another
 //!   process's grid; `lateness.rs`: how late ticks start;
 //! - `stats.rs`: [`SimStats`], the counters `/health` reads; `handle.rs`: [`SimHandle`],
-//!   which stops the loop and returns its [`SimReport`]; `throttle.rs`: rate-limited logs.
+//!   which stops the loop and returns its [`SimReport`]; `throttle.rs`: rate-limited logs;
+//! - `recycle.rs`: the last frames, whose states go back to the session to be written
+//!   over once no sink holds them.
 
 use std::sync::atomic::AtomicBool;
 use std::sync::mpsc::{sync_channel, Receiver};
@@ -35,6 +37,7 @@ use crate::wall_time::unix_ns_now;
 mod grid;
 mod handle;
 mod lateness;
+mod recycle;
 mod run;
 mod stats;
 #[cfg(test)]
@@ -221,6 +224,7 @@ impl Simulation {
             stop: stop.clone(),
             late_log: Throttle::default(),
             refusal_log: Throttle::default(),
+            recycler: recycle::Recycler::default(),
         };
         let thread = std::thread::Builder::new()
             .name("tick-loop".into())

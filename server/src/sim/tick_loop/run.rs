@@ -9,6 +9,7 @@ use std::time::{Duration, Instant};
 use tokio::sync::watch;
 
 use super::grid::{self, UnixTimeBase};
+use super::recycle::Recycler;
 use super::stats::SimStats;
 use super::throttle::Throttle;
 use crate::sim::frame::{FrameSink, TickFrame};
@@ -32,6 +33,8 @@ pub(super) struct TickLoop {
     pub(super) stop: Arc<AtomicBool>,
     pub(super) late_log: Throttle,
     pub(super) refusal_log: Throttle,
+    /// The last frames handed out, whose states come back once no sink holds them.
+    pub(super) recycler: Recycler,
 }
 
 /// Marks the loop as ended however it ends, panics included.
@@ -48,6 +51,7 @@ impl TickLoop {
         let _running = RunningFlag(self.stats.clone());
         let first = self.latest.borrow().clone();
         self.offer(&first);
+        self.recycler.hold(&first);
         // Deadlines are offsets from an anchor (a tick and the instant it is due), re-set
         // whenever the instructor pauses, resumes or rescales the clock.
         let mut period = self.session.clock().period();
@@ -100,6 +104,9 @@ impl TickLoop {
                 }
             }
             let last = self.stop.load(Ordering::Acquire);
+            if let Some(states) = self.recycler.reclaim() {
+                self.session.recycle(states);
+            }
             let frame = Arc::new(self.session.advance(unix_ms_now(), last));
             self.stats.tick.store(frame.tick, Ordering::Relaxed);
             self.stats.behind_ticks.store(
@@ -109,6 +116,7 @@ impl TickLoop {
             self.publish_anchor(anchor, period);
             self.latest.send_replace(frame.clone());
             self.offer(&frame);
+            self.recycler.hold(&frame);
             let busy = u64::try_from(now.elapsed().as_nanos()).unwrap_or(u64::MAX);
             self.stats.busy_ns.fetch_add(busy, Ordering::Relaxed);
             if last {
