@@ -104,6 +104,10 @@ pub struct RunOptions {
     /// fleet_encoding` (protobuf or json), to measure what each costs.
     #[arg(long, value_name = "ENCODING", default_value = "protobuf", value_parser = ["protobuf", "json"])]
     pub fleet_encoding: String,
+    /// The recording's chunk size before compression, the server's `[recording]
+    /// chunk_size_bytes` (default: the server's, 1 MiB), to measure what each costs.
+    #[arg(long, value_name = "BYTES", value_parser = clap::value_parser!(u64).range(1..))]
+    pub chunk_bytes: Option<u64>,
     /// How the subscriber receives the fleet: `binary` (every state from the binary
     /// fleet frames, `{prefix}/fleet/frame`) or `json` (the per-ship state keys and the
     /// JSON fleet key, as a JSON client would).
@@ -139,6 +143,8 @@ pub struct ServerFigures {
     pub subscribe: String,
     /// How the recording wrote `/fleet/state` (`--fleet-encoding`).
     pub fleet_encoding: String,
+    /// The recording's chunk size before compression (`--chunk-bytes`).
+    pub chunk_size_bytes: u64,
     /// Received ÷ produced (ships × ticks per second): 1 when the subscriber got every
     /// state.
     pub states_received_ratio: f64,
@@ -512,6 +518,10 @@ async fn measure(
     config.zenoh.per_ship_state_keys = options.per_ship_state_keys;
     config.recording.compression = options.compression.clone();
     config.recording.fleet_encoding = options.fleet_encoding.clone();
+    if let Some(bytes) = options.chunk_bytes {
+        config.recording.chunk_size_bytes = bytes;
+    }
+    let chunk_size_bytes = config.recording.chunk_size_bytes;
     if let Some(nm) = options.cpa_range_nm {
         config.session.contacts.cpa_range_m = nm * 1852.0;
     }
@@ -608,6 +618,7 @@ async fn measure(
             per_ship_state_keys: options.per_ship_state_keys,
             subscribe: options.subscribe.clone(),
             fleet_encoding: options.fleet_encoding.clone(),
+            chunk_size_bytes,
             states_received_ratio: r3(
                 received_per_s / (ticks_run as f64 * ships as f64 / wall).max(f64::MIN_POSITIVE)
             ),
