@@ -467,6 +467,18 @@ fn every_command_documents_its_exit_statuses() {
     }
 }
 
+/// `bench server --chunk-bytes` takes a chunk size of one byte or more: zero is refused
+/// before any server starts, with the flag named and the usage's exit status.
+#[test]
+fn the_server_bench_refuses_a_chunk_size_of_zero() {
+    let (code, _, stderr) = run(&["bench", "server", "--ships", "1", "--chunk-bytes", "0"]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("--chunk-bytes"), "{stderr}");
+    let (code, stdout, _) = run(&["bench", "server", "--help"]);
+    assert_eq!(code, 0);
+    assert!(stdout.contains("--chunk-bytes <BYTES>"), "{stdout}");
+}
+
 /// The recording's files in `dir`, sorted (the first, then its parts in order).
 fn mcap_files(dir: &Path) -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
