@@ -5,7 +5,16 @@
 //! server bench): about a third of the JSON's bytes, no parsing, one sample per thousand
 //! ships. They are made straight from the states (not from their JSON) and only while a
 //! subscriber matches the key, so a session nobody watches this way pays nothing.
+//!
+//! A tick's frames are spread over [`SPREAD_SHARE`] of the time since the last tick's,
+//! rather than put back to back: at 20 000 ships a tick is a 4 MB burst into a link's
+//! queue of 1 MiB, and congestion control *drop* then lost 1–2 % of the states even for a
+//! subscriber that kept up on average (docs/performance.md, session 18). Spread, the same
+//! bytes go out at about the rate the subscriber reads them.
 
+use std::time::Duration;
+
+use tokio::time::Instant;
 use zenoh::bytes::Encoding;
 use zenoh::pubsub::Publisher;
 use zenoh::qos::CongestionControl;
@@ -19,9 +28,38 @@ use super::keys::Keys;
 /// Most ships in one frame (about 210 kB).
 pub const FRAME_SHIPS: usize = 1000;
 
+/// The share of the interval between two ticks' frames that a tick's frames are spread
+/// over: the rest is left for the other keys' puts and for a late tick to catch up.
+pub const SPREAD_SHARE: f64 = 0.4;
+
+/// The longest a tick's frames are spread over, however slowly the ticks come (a paused
+/// or slowed session should not hold its frames back for long).
+pub const SPREAD_MAX: Duration = Duration::from_millis(200);
+
 pub struct FleetFrames {
     publisher: Option<Publisher<'static>>,
     buf: Vec<u8>,
+    /// When the previous tick's frames started, for the interval between ticks.
+    last_start: Option<Instant>,
+}
+
+/// How long a tick's frames may be spread over: [`SPREAD_SHARE`] of `since_last` (the time
+/// since the previous tick's frames), at most [`SPREAD_MAX`]; nothing for the first tick,
+/// or when more frames are already waiting (`behind`: catch up first).
+pub fn spread(since_last: Option<Duration>, behind: bool) -> Duration {
+    match since_last {
+        Some(gap) if !behind => gap.mul_f64(SPREAD_SHARE).min(SPREAD_MAX),
+        _ => Duration::ZERO,
+    }
+}
+
+/// When frame `k` of a tick's `n` may go, from the tick's `start`, with the tick's frames
+/// spread evenly over `spread` (the first goes at once).
+pub fn frame_due(start: Instant, spread: Duration, k: usize, n: usize) -> Instant {
+    if n == 0 {
+        return start;
+    }
+    start + spread.mul_f64(k as f64 / n as f64)
 }
 
 impl FleetFrames {
@@ -42,11 +80,20 @@ impl FleetFrames {
         FleetFrames {
             publisher,
             buf: Vec::new(),
+            last_start: None,
         }
     }
 
-    /// Publishes the tick's states, if anyone subscribes; returns the frames put.
-    pub async fn publish(&mut self, tick: u64, sim_time_s: f64, states: &[ShipState]) -> usize {
+    /// Publishes the tick's states, if anyone subscribes, spread over [`spread`] of the
+    /// time since the previous tick's (none when `behind`: more frames are waiting);
+    /// returns the frames put.
+    pub async fn publish(
+        &mut self,
+        tick: u64,
+        sim_time_s: f64,
+        states: &[ShipState],
+        behind: bool,
+    ) -> usize {
         let Some(publisher) = &self.publisher else {
             return 0;
         };
@@ -55,10 +102,18 @@ impl FleetFrames {
             .await
             .is_ok_and(|m| m.matching());
         if !matching {
+            self.last_start = None;
             return 0;
         }
+        let start = Instant::now();
+        let over = spread(self.last_start.map(|t| start - t), behind);
+        self.last_start = Some(start);
         let total = states.len() as u32;
+        let n = states.len().div_ceil(FRAME_SHIPS);
         for (chunk, part) in states.chunks(FRAME_SHIPS).enumerate() {
+            if chunk > 0 && !over.is_zero() {
+                tokio::time::sleep_until(frame_due(start, over, chunk, n)).await;
+            }
             fleet_frame::encode(
                 FramePart {
                     tick,
@@ -80,6 +135,24 @@ impl FleetFrames {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_ticks_frames_are_spread_over_a_share_of_the_interval() {
+        let ms = Duration::from_millis;
+        assert_eq!(spread(None, false), Duration::ZERO, "the first tick");
+        assert_eq!(spread(Some(ms(100)), false), ms(40));
+        assert_eq!(spread(Some(ms(100)), true), Duration::ZERO, "catching up");
+        assert_eq!(
+            spread(Some(ms(10_000)), false),
+            SPREAD_MAX,
+            "a paused session"
+        );
+        let t0 = Instant::now();
+        assert_eq!(frame_due(t0, ms(40), 0, 20), t0);
+        assert_eq!(frame_due(t0, ms(40), 10, 20), t0 + ms(20));
+        assert_eq!(frame_due(t0, ms(40), 19, 20), t0 + ms(38));
+        assert_eq!(frame_due(t0, ms(40), 0, 0), t0);
+    }
     use crate::zenoh_io::{zenoh_config, ZenohSettings};
 
     // Zenoh refuses tokio's current-thread scheduler.
@@ -95,12 +168,12 @@ mod tests {
         let states: Vec<ShipState> = (0..FRAME_SHIPS + 1)
             .map(|i| ShipState::at_rest(&format!("s{i}"), "kvlcc2"))
             .collect();
-        assert_eq!(frames.publish(1, 0.1, &states).await, 0);
+        assert_eq!(frames.publish(1, 0.1, &states, false).await, 0);
         let subscriber = session
             .declare_subscriber(keys.fleet_frame())
             .await
             .unwrap();
-        assert_eq!(frames.publish(2, 0.2, &states).await, 2);
+        assert_eq!(frames.publish(2, 0.2, &states, false).await, 2);
         let mut seen = 0;
         for _ in 0..2 {
             let sample =

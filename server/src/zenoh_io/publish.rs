@@ -222,7 +222,7 @@ impl Publishing {
                 .insert(FleetFrames::declare(&self.session, &self.keys).await),
         };
         frames
-            .publish(frame.tick, frame.sim_time_s, &frame.states)
+            .publish(frame.tick, frame.sim_time_s, &frame.states, self.behind)
             .await;
     }
 

@@ -135,6 +135,11 @@ pub fn r3(x: f64) -> f64 {
     (x * 1000.0).round() / 1000.0
 }
 
+/// `x` to 4 decimals (a ratio that must tell 99.9 % from 99.95 %).
+pub fn r4(x: f64) -> f64 {
+    (x * 10_000.0).round() / 10_000.0
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -15,6 +15,7 @@ pub mod physics;
 mod profile;
 pub mod server;
 pub mod startup;
+mod sub_process;
 pub mod subscriber;
 
 #[derive(Debug, Clone, clap::Subcommand)]

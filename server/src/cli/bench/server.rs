@@ -15,19 +15,15 @@
 //! `--find-max` runs it repeatedly, bisecting between `--min-ships` and `--ships` for at
 //! most `--max-runs` runs, for the largest fleet with no late tick in the window.
 
-use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
-use std::process::{Child, Command, Stdio};
-use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context};
 use serde::Serialize;
 use serde_json::{json, Value};
 
-use super::measure::{
-    cpu_seconds, cpu_seconds_of, free_port, get_json, peak_rss_mb, print, r3, rss_mb,
-};
+use super::measure::{cpu_seconds, free_port, get_json, peak_rss_mb, print, r3, r4, rss_mb};
+use super::sub_process::Subscriber;
 use crate::config::{InitialShip, ServerConfig};
 use crate::physics::equilibrium::steady_surge_speed;
 use crate::ships::ShipRegistry;
@@ -145,9 +141,16 @@ pub struct ServerFigures {
     pub fleet_encoding: String,
     /// The recording's chunk size before compression (`--chunk-bytes`).
     pub chunk_size_bytes: u64,
-    /// Received ÷ produced (ships × ticks per second): 1 when the subscriber got every
-    /// state.
+    /// Received ÷ produced: 1 when the subscriber got every state. With the binary
+    /// frames (`--subscribe binary`), exact: the states received of the window's ticks
+    /// (`ticks_counted` of them) ÷ ships × those ticks, to 4 decimals; with JSON, the
+    /// states received per second ÷ ships × ticks per second (off by up to a tick's
+    /// states at either end of the window), to 3.
     pub states_received_ratio: f64,
+    /// With the binary frames: the states of the counted ticks the subscriber never got,
+    /// and how many ticks were counted (the window's but two at either end).
+    pub states_missing: Option<u64>,
+    pub ticks_counted: Option<u64>,
     /// Fleet-key samples the subscriber received per second, and samples it could not
     /// parse over the window (a defect if not 0).
     pub fleet_samples_per_s: f64,
@@ -349,104 +352,6 @@ pub(super) fn config(
     Ok(config)
 }
 
-/// The latest line the subscriber printed.
-#[derive(Debug, Clone, Copy, Default)]
-struct SubReport {
-    t_s: f64,
-    received: u64,
-    distinct: u64,
-    fleet_samples: u64,
-    bad_samples: u64,
-    alive: i64,
-}
-
-/// The subscriber process; killed (stdin closed, then kill) when dropped.
-struct Subscriber {
-    child: Child,
-    latest: Arc<Mutex<Option<SubReport>>>,
-}
-
-impl Subscriber {
-    fn spawn(endpoint: &str, expect: usize, encoding: &str) -> anyhow::Result<Self> {
-        let exe = std::env::current_exe().context("cannot find this executable")?;
-        let mut child = Command::new(exe)
-            .args(["bench", "subscriber", "--connect", endpoint, "--expect"])
-            .arg(expect.to_string())
-            .args(["--encoding", encoding])
-            .stdin(Stdio::piped())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .context("cannot start the subscriber process")?;
-        let stdout = child.stdout.take().context("no subscriber stdout")?;
-        let latest = Arc::new(Mutex::new(None));
-        let sink = latest.clone();
-        std::thread::spawn(move || {
-            for line in BufReader::new(stdout).lines() {
-                let Ok(line) = line else { break };
-                let Ok(v) = serde_json::from_str::<Value>(&line) else {
-                    continue;
-                };
-                let report = SubReport {
-                    t_s: v["t_s"].as_f64().unwrap_or(0.0),
-                    received: v["received"].as_u64().unwrap_or(0),
-                    distinct: v["distinct"].as_u64().unwrap_or(0),
-                    fleet_samples: v["fleet_samples"].as_u64().unwrap_or(0),
-                    bad_samples: v["bad_samples"].as_u64().unwrap_or(0),
-                    alive: v["alive"].as_i64().unwrap_or(0),
-                };
-                if let Ok(mut latest) = sink.lock() {
-                    *latest = Some(report);
-                }
-            }
-        });
-        Ok(Subscriber { child, latest })
-    }
-
-    fn cpu_seconds(&self) -> anyhow::Result<f64> {
-        cpu_seconds_of(&self.child.id().to_string())
-    }
-
-    fn latest(&mut self) -> anyhow::Result<Option<SubReport>> {
-        if let Some(status) = self.child.try_wait()? {
-            bail!("the subscriber process exited early: {status}");
-        }
-        Ok(*self.latest.lock().unwrap_or_else(|e| e.into_inner()))
-    }
-
-    /// The next report after the one held now, so that a window's ends are both fresh.
-    async fn next(&mut self) -> anyhow::Result<SubReport> {
-        let before = self.latest()?.map(|r| r.t_s);
-        let deadline = Instant::now() + Duration::from_secs(10);
-        loop {
-            if let Some(r) = self.latest()? {
-                if Some(r.t_s) != before {
-                    return Ok(r);
-                }
-            }
-            if Instant::now() > deadline {
-                bail!("the subscriber stopped reporting");
-            }
-            tokio::time::sleep(Duration::from_millis(10)).await;
-        }
-    }
-}
-
-impl Drop for Subscriber {
-    fn drop(&mut self) {
-        drop(self.child.stdin.take());
-        let deadline = Instant::now() + Duration::from_secs(5);
-        while Instant::now() < deadline {
-            if let Ok(Some(_)) = self.child.try_wait() {
-                return;
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
 /// Mean RSS over the first and last quarters of a window.
 struct RssQuarters {
     first_quarter: f64,
@@ -594,6 +499,11 @@ async fn measure(
         let profiled = profile.map(|p| p.since(cpu, ship_ticks)).transpose()?;
         let f1 = frames_written(http).await?;
         let r1 = sub.next().await?;
+        // The window's ticks but the two at either end (a frame's tick and the loop's
+        // count may differ by one), counted exactly from the binary frames.
+        let counted_ticks = (s0.tick + 2)..=s1.tick.saturating_sub(2).max(s0.tick + 2);
+        let expected = (counted_ticks.end() - counted_ticks.start() + 1) * ships as u64;
+        let in_ticks = sub.received_in(counted_ticks.clone()).await?;
         drop(sub);
         let ms = |d: Duration| r3(d.as_secs_f64() * 1e3);
         let recorded_per_s = (f1 - f0) as f64 * ships as f64 / wall;
@@ -619,9 +529,13 @@ async fn measure(
             subscribe: options.subscribe.clone(),
             fleet_encoding: options.fleet_encoding.clone(),
             chunk_size_bytes,
-            states_received_ratio: r3(
-                received_per_s / (ticks_run as f64 * ships as f64 / wall).max(f64::MIN_POSITIVE)
-            ),
+            states_received_ratio: match in_ticks {
+                Some(received) => r4(received as f64 / expected.max(1) as f64),
+                None => r3(received_per_s
+                    / (ticks_run as f64 * ships as f64 / wall).max(f64::MIN_POSITIVE)),
+            },
+            states_missing: in_ticks.map(|received| expected.saturating_sub(received)),
+            ticks_counted: in_ticks.map(|_| counted_ticks.end() - counted_ticks.start() + 1),
             fleet_samples_per_s: r3(
                 (r1.fleet_samples - r0.fleet_samples) as f64 / (r1.t_s - r0.t_s)
             ),

@@ -7,12 +7,15 @@
 //! `{"t_s", "received", "distinct", "fleet_samples", "bad_samples", "alive"}` (time since
 //! it subscribed, states received, distinct ships seen, fleet samples, samples that were
 //! not the JSON expected, ships listed as present by the processes' lists on
-//! `{prefix}/directory/*`). A fleet sample is parsed to count its states, as any client would
+//! `{prefix}/directory/*`). With the binary frames the line also has `"ticks"`, the states
+//! received of each tick settled since the last line (`[[tick, states], ...]`; a tick is
+//! settled once a frame of a tick [`SETTLE_TICKS`] later has come), and `"settled_through"`,
+//! the last tick settled. A fleet sample is parsed to count its states, as any client would
 //! have to; counting ships costs a set insertion per state, so it stops once `--expect`
 //! ships have been seen. It exits when its standard input closes, so it never outlives the
 //! bench that spawned it.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::io::{Read, Write};
 use std::sync::atomic::{AtomicBool, AtomicI64, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -55,7 +58,14 @@ struct Counts {
     ids: Mutex<HashSet<String>>,
     /// Each process's latest list: its version and how many ships it lists.
     lists: Mutex<HashMap<String, (u64, usize)>>,
+    /// States received of each tick not yet settled, and the latest tick seen.
+    ticks: Mutex<BTreeMap<u64, u64>>,
+    latest_tick: AtomicU64,
 }
+
+/// A tick's frames are all in once a frame this many ticks later has come (they are spread
+/// over less than one tick's interval).
+pub const SETTLE_TICKS: u64 = 2;
 
 impl Counts {
     fn saw(&self, id: &str, expect: u64) {
@@ -116,6 +126,11 @@ impl Counts {
         match client_proto::fleet_frame::decode(payload) {
             Ok(frame) => {
                 self.add(frame.states.len());
+                let tick = frame.part.tick;
+                if let Ok(mut ticks) = self.ticks.lock() {
+                    *ticks.entry(tick).or_default() += frame.states.len() as u64;
+                }
+                self.latest_tick.fetch_max(tick, Ordering::Relaxed);
                 if !self.all_seen.load(Ordering::Relaxed) {
                     for s in &frame.states {
                         self.saw(&s.id, expect);
@@ -124,6 +139,19 @@ impl Counts {
             }
             Err(_) => self.bad(),
         }
+    }
+
+    /// The ticks settled since the last call, with their states received, and the last
+    /// tick settled (0 before a frame of tick [`SETTLE_TICKS`] or later).
+    fn settled(&self) -> (Vec<(u64, u64)>, u64) {
+        let latest = self.latest_tick.load(Ordering::Relaxed);
+        let Some(through) = latest.checked_sub(SETTLE_TICKS) else {
+            return (Vec::new(), 0);
+        };
+        let mut ticks = self.ticks.lock().unwrap_or_else(|e| e.into_inner());
+        let later = ticks.split_off(&(through + 1));
+        let done = std::mem::replace(&mut *ticks, later);
+        (done.into_iter().collect(), through)
     }
 
     fn add(&self, states: usize) {
@@ -215,7 +243,7 @@ async fn subscribe(args: SubscriberArgs) -> anyhow::Result<()> {
     let period = Duration::from_millis(args.report_ms.max(1));
     while !closed.load(Ordering::Relaxed) {
         tokio::time::sleep(period).await;
-        let line = serde_json::json!({
+        let mut line = serde_json::json!({
             "t_s": start.elapsed().as_secs_f64(),
             "received": counts.received.load(Ordering::Relaxed),
             "distinct": counts.distinct.load(Ordering::Relaxed),
@@ -223,6 +251,11 @@ async fn subscribe(args: SubscriberArgs) -> anyhow::Result<()> {
             "bad_samples": counts.bad_samples.load(Ordering::Relaxed),
             "alive": counts.alive.load(Ordering::Relaxed),
         });
+        if args.encoding == "binary" {
+            let (ticks, through) = counts.settled();
+            line["ticks"] = serde_json::json!(ticks);
+            line["settled_through"] = serde_json::json!(through);
+        }
         if writeln!(stdout, "{line}")
             .and_then(|()| stdout.flush())
             .is_err()
@@ -265,4 +298,48 @@ async fn json_subscribers(
         .await
         .map_err(anyhow::Error::from_boxed)?;
     Ok(vec![per_ship, fleet])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frame(tick: u64, first: u32, n: usize) -> Vec<u8> {
+        let states: Vec<client_proto::ShipState> = (0..n)
+            .map(|i| client_proto::ShipState::at_rest(&format!("s{i}"), "kvlcc2"))
+            .collect();
+        let mut out = Vec::new();
+        client_proto::fleet_frame::encode(
+            client_proto::fleet_frame::FramePart {
+                tick,
+                sim_time_s: tick as f64 * 0.1,
+                first,
+                total: 2 * n as u32,
+            },
+            &states,
+            &mut out,
+        );
+        out
+    }
+
+    #[test]
+    fn a_tick_is_listed_once_settled_with_its_states() {
+        let counts = Counts::default();
+        assert_eq!(counts.settled(), (vec![], 0), "nothing yet");
+        counts.frame(&frame(5, 0, 3), 6);
+        counts.frame(&frame(5, 3, 3), 6);
+        counts.frame(&frame(6, 0, 3), 6);
+        assert_eq!(
+            counts.settled(),
+            (vec![], 4),
+            "tick 5 is not settled by tick 6"
+        );
+        counts.frame(&frame(7, 0, 3), 6);
+        assert_eq!(counts.settled(), (vec![(5, 6)], 5));
+        assert_eq!(counts.settled(), (vec![], 5), "listed once");
+        counts.frame(&frame(6, 3, 3), 6);
+        counts.frame(&frame(9, 0, 3), 6);
+        assert_eq!(counts.settled(), (vec![(6, 6), (7, 3)], 7));
+        assert_eq!(counts.received.load(Ordering::Relaxed), 18);
+    }
 }
