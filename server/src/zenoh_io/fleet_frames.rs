@@ -8,9 +8,14 @@
 //!
 //! A tick's frames are spread over [`SPREAD_SHARE`] of the time since the last tick's,
 //! rather than put back to back: at 20 000 ships a tick is a 4 MB burst into a link's
-//! queue of 1 MiB, and congestion control *drop* then lost 1–2 % of the states even for a
-//! subscriber that kept up on average (docs/performance.md, session 18). Spread, the same
-//! bytes go out at about the rate the subscriber reads them.
+//! queue of 1 MiB, and congestion control *drop* then lost 1.6–3 % of the states even for
+//! a subscriber that kept up on average (docs/performance.md, session 18). Spread, the
+//! same bytes go out at about the rate the subscriber reads them. They are spread only
+//! over [`IDLE_SHARE`] of what is left until the next tick, and only when the tick took
+//! less than [`BUSY_LIMIT`] of the interval: on a 2-core machine whose loop is busy most
+//! of the interval, publishing spread out competes with the loop and the recorder (at
+//! 50 000 ships, spread, the loop's mean tick went from 51–71 to 62–82 ms, more ticks were
+//! late, and no more states were received).
 
 use std::time::Duration;
 
@@ -24,6 +29,7 @@ use client_proto::fleet_frame::{self, FramePart};
 use client_proto::ShipState;
 
 use super::keys::Keys;
+use crate::wall_time::unix_ms_now;
 
 /// Most ships in one frame (about 210 kB).
 pub const FRAME_SHIPS: usize = 1000;
@@ -31,6 +37,13 @@ pub const FRAME_SHIPS: usize = 1000;
 /// The share of the interval between two ticks' frames that a tick's frames are spread
 /// over: the rest is left for the other keys' puts and for a late tick to catch up.
 pub const SPREAD_SHARE: f64 = 0.4;
+
+/// The share of the time left until the next tick (the interval less the time since the
+/// tick started) that a tick's frames may be spread over.
+pub const IDLE_SHARE: f64 = 0.75;
+
+/// Frames go back to back when their tick took more than this share of the interval.
+pub const BUSY_LIMIT: f64 = 0.5;
 
 /// The longest a tick's frames are spread over, however slowly the ticks come (a paused
 /// or slowed session should not hold its frames back for long).
@@ -44,11 +57,16 @@ pub struct FleetFrames {
 }
 
 /// How long a tick's frames may be spread over: [`SPREAD_SHARE`] of `since_last` (the time
-/// since the previous tick's frames), at most [`SPREAD_MAX`]; nothing for the first tick,
-/// or when more frames are already waiting (`behind`: catch up first).
-pub fn spread(since_last: Option<Duration>, behind: bool) -> Duration {
+/// since the previous tick's frames), and at most [`IDLE_SHARE`] of what is left of that
+/// interval `since_tick` (the time since this tick started), and at most [`SPREAD_MAX`];
+/// nothing for the first tick, when more frames are already waiting (`behind`: catch up
+/// first), or when the tick took more than [`BUSY_LIMIT`] of the interval.
+pub fn spread(since_last: Option<Duration>, since_tick: Duration, behind: bool) -> Duration {
     match since_last {
-        Some(gap) if !behind => gap.mul_f64(SPREAD_SHARE).min(SPREAD_MAX),
+        Some(gap) if !behind && since_tick <= gap.mul_f64(BUSY_LIMIT) => gap
+            .mul_f64(SPREAD_SHARE)
+            .min(gap.saturating_sub(since_tick).mul_f64(IDLE_SHARE))
+            .min(SPREAD_MAX),
         _ => Duration::ZERO,
     }
 }
@@ -86,11 +104,12 @@ impl FleetFrames {
 
     /// Publishes the tick's states, if anyone subscribes, spread over [`spread`] of the
     /// time since the previous tick's (none when `behind`: more frames are waiting);
-    /// returns the frames put.
+    /// `wall_time_unix_ms` is when the tick started; returns the frames put.
     pub async fn publish(
         &mut self,
         tick: u64,
         sim_time_s: f64,
+        wall_time_unix_ms: u64,
         states: &[ShipState],
         behind: bool,
     ) -> usize {
@@ -106,7 +125,8 @@ impl FleetFrames {
             return 0;
         }
         let start = Instant::now();
-        let over = spread(self.last_start.map(|t| start - t), behind);
+        let since_tick = Duration::from_millis(unix_ms_now().saturating_sub(wall_time_unix_ms));
+        let over = spread(self.last_start.map(|t| start - t), since_tick, behind);
         self.last_start = Some(start);
         let total = states.len() as u32;
         let n = states.len().div_ceil(FRAME_SHIPS);
@@ -139,14 +159,35 @@ mod tests {
     #[test]
     fn a_ticks_frames_are_spread_over_a_share_of_the_interval() {
         let ms = Duration::from_millis;
-        assert_eq!(spread(None, false), Duration::ZERO, "the first tick");
-        assert_eq!(spread(Some(ms(100)), false), ms(40));
-        assert_eq!(spread(Some(ms(100)), true), Duration::ZERO, "catching up");
         assert_eq!(
-            spread(Some(ms(10_000)), false),
-            SPREAD_MAX,
-            "a paused session"
+            spread(None, ms(30), false),
+            Duration::ZERO,
+            "the first tick"
         );
+        assert_eq!(spread(Some(ms(100)), ms(30), false), ms(40));
+        let last_spread = ms(37) + Duration::from_micros(500);
+        assert_eq!(
+            spread(Some(ms(100)), ms(50), false),
+            last_spread,
+            "before the next tick"
+        );
+        assert_eq!(
+            spread(Some(ms(100)), ms(51), false),
+            Duration::ZERO,
+            "a busy loop"
+        );
+        assert_eq!(
+            spread(Some(ms(100)), ms(120), false),
+            Duration::ZERO,
+            "a late tick"
+        );
+        assert_eq!(
+            spread(Some(ms(100)), ms(30), true),
+            Duration::ZERO,
+            "catching up"
+        );
+        let paused = spread(Some(ms(10_000)), ms(30), false);
+        assert_eq!(paused, SPREAD_MAX, "a paused session");
         let t0 = Instant::now();
         assert_eq!(frame_due(t0, ms(40), 0, 20), t0);
         assert_eq!(frame_due(t0, ms(40), 10, 20), t0 + ms(20));
@@ -168,12 +209,18 @@ mod tests {
         let states: Vec<ShipState> = (0..FRAME_SHIPS + 1)
             .map(|i| ShipState::at_rest(&format!("s{i}"), "kvlcc2"))
             .collect();
-        assert_eq!(frames.publish(1, 0.1, &states, false).await, 0);
+        assert_eq!(
+            frames.publish(1, 0.1, unix_ms_now(), &states, false).await,
+            0
+        );
         let subscriber = session
             .declare_subscriber(keys.fleet_frame())
             .await
             .unwrap();
-        assert_eq!(frames.publish(2, 0.2, &states, false).await, 2);
+        assert_eq!(
+            frames.publish(2, 0.2, unix_ms_now(), &states, false).await,
+            2
+        );
         let mut seen = 0;
         for _ in 0..2 {
             let sample =

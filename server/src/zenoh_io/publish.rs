@@ -222,7 +222,13 @@ impl Publishing {
                 .insert(FleetFrames::declare(&self.session, &self.keys).await),
         };
         frames
-            .publish(frame.tick, frame.sim_time_s, &frame.states, self.behind)
+            .publish(
+                frame.tick,
+                frame.sim_time_s,
+                frame.wall_time_unix_ms,
+                &frame.states,
+                self.behind,
+            )
             .await;
     }
 

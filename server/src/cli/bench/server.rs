@@ -180,6 +180,10 @@ pub struct ServerFigures {
     /// Frames the recorder and the Zenoh publisher refused in the window (queue full).
     pub recorder_frames_refused: u64,
     pub zenoh_frames_refused: u64,
+    /// Frames queued for the recorder (taken, not yet written) at the window's start and
+    /// end: a recorder falling behind holds each queued frame's states in memory.
+    pub recorder_queued_frames_start: u64,
+    pub recorder_queued_frames_end: u64,
     /// The recording: total bytes and states (ships × frames written).
     pub mcap_bytes: u64,
     pub states_recorded: u64,
@@ -411,6 +415,18 @@ fn refused(stats: &crate::sim::StatsSnapshot, name: &str) -> u64 {
         .sum()
 }
 
+/// Frames the recorder has taken and not yet written: offered less refused less written
+/// (`written` from `/health`, read just after `stats`, so at most a frame or two high).
+fn recorder_queued(stats: &crate::sim::StatsSnapshot, written: u64) -> u64 {
+    let taken: u64 = stats
+        .sinks
+        .iter()
+        .filter(|s| s.name.contains("recorder"))
+        .map(|s| s.offered - s.refused)
+        .sum();
+    taken.saturating_sub(written)
+}
+
 async fn measure(
     ships: usize,
     hz: f64,
@@ -551,6 +567,8 @@ async fn measure(
             cpu_us_per_ship_tick: r3(cpu * 1e6 / ship_ticks),
             tick_busy_ms_mean: r3(busy as f64 / 1e6 / ticks_run.max(1) as f64),
             recorder_frames_refused: refused(&s1, "recorder") - refused(&s0, "recorder"),
+            recorder_queued_frames_start: recorder_queued(&s0, f0),
+            recorder_queued_frames_end: recorder_queued(&s1, f1),
             zenoh_frames_refused: refused(&s1, "zenoh") - refused(&s0, "zenoh"),
             mcap_bytes: 0,
             states_recorded: 0,
