@@ -245,6 +245,9 @@ pub struct CpaWork {
     out: Cpa,
     /// Scratch: (range², other) of one own ship's candidates.
     near: Vec<(f64, u32)>,
+    /// An old table's id order, written over when the table is finished.
+    spare_by_id: Vec<u32>,
+    adopted: bool,
 }
 
 impl CpaWork {
@@ -313,7 +316,33 @@ impl CpaWork {
                 ..Cpa::default()
             },
             near: Vec::new(),
+            spare_by_id: Vec::new(),
+            adopted: false,
         }
+    }
+
+    /// Gives the work an old table to write its targets and id order over (the targets
+    /// made so far are copied into it): their vectors keep the memory they had. At 20 000
+    /// ships the targets are ~25 MB; grown afresh each second they were mapped and
+    /// page-faulted in anew, 8 % of the tick loop's thread (perf, docs/performance.md,
+    /// session 18). The table made is the same either way.
+    pub fn adopt(&mut self, old: Cpa) {
+        let Cpa {
+            mut targets,
+            mut by_id,
+            ..
+        } = old;
+        targets.clear();
+        targets.extend_from_slice(&self.out.targets);
+        by_id.clear();
+        self.out.targets = targets;
+        self.spare_by_id = by_id;
+        self.adopted = true;
+    }
+
+    /// Whether the work has been given an old table ([`CpaWork::adopt`]).
+    pub fn adopted(&self) -> bool {
+        self.adopted
     }
 
     /// Computes the targets of the next `count` own ships; the finished table once every
@@ -321,7 +350,7 @@ impl CpaWork {
     pub fn advance(&mut self, count: usize) -> Option<Cpa> {
         let n = self.snap.ids.len();
         let from = self.out.start.len() - 1;
-        for i in from..(from + count).min(n) {
+        for i in from..from.saturating_add(count).min(n) {
             self.own_ship(i);
             self.out.start.push(self.out.targets.len() as u32);
         }
@@ -330,7 +359,8 @@ impl CpaWork {
         }
         let mut out = std::mem::take(&mut self.out);
         out.ids = std::mem::take(&mut self.snap.ids);
-        let mut by_id: Vec<u32> = (0..n as u32).collect();
+        let mut by_id = std::mem::take(&mut self.spare_by_id);
+        by_id.extend(0..n as u32);
         by_id.sort_unstable_by(|&a, &b| out.ids[a as usize].cmp(&out.ids[b as usize]));
         out.by_id = by_id;
         Some(out)

@@ -126,6 +126,9 @@ pub struct Contacts {
     /// The table being built, if its ships span more than this tick.
     cpa_work: Option<cpa::CpaWork>,
     cpa: std::sync::Arc<Cpa>,
+    /// The table before `cpa`: the next table's work writes over it once no frame or
+    /// reply holds it any more (the tick loop keeps its last frames a few ticks).
+    cpa_spare: Option<std::sync::Arc<Cpa>>,
     /// The chart's depth under each ship at the last check, with the position it was read
     /// at (its bits): the next tick's shallow-water models start from the same positions
     /// unless a ship was placed, so `under_keel` reads it here instead of again.
@@ -307,8 +310,16 @@ impl Contacts {
                 ));
             }
             if let Some(work) = &mut self.cpa_work {
+                if !work.adopted() {
+                    match self.cpa_spare.take().map(std::sync::Arc::try_unwrap) {
+                        Some(Ok(old)) => work.adopt(old),
+                        Some(Err(held)) => self.cpa_spare = Some(held),
+                        None => {}
+                    }
+                }
                 if let Some(table) = work.advance(cpa::SLICE) {
-                    self.cpa = std::sync::Arc::new(table);
+                    let old = std::mem::replace(&mut self.cpa, std::sync::Arc::new(table));
+                    self.cpa_spare = Some(old);
                     self.cpa_work = None;
                     fresh_cpa = true;
                 }

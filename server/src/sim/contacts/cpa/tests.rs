@@ -216,6 +216,61 @@ fn a_table_made_from_the_last_ones_reach_is_the_table_made_afresh() {
     }
 }
 
+#[test]
+fn a_table_written_over_an_old_one_is_the_table_made_afresh() {
+    let n = 400;
+    let fleet = |spacing: f64, turn: f64| -> Vec<ShipState> {
+        (0..n)
+            .map(|i| {
+                let (r, c) = ((i / 20) as f64, (i % 20) as f64);
+                at(
+                    r * spacing,
+                    c * spacing,
+                    turn + i as f64 * 0.11,
+                    4.0 + (i % 3) as f64,
+                )
+            })
+            .collect()
+    };
+    let ids: Vec<String> = (0..n).map(|i| format!("w{:03}", (i * 7) % n)).collect();
+    let refs: Vec<&str> = ids.iter().map(String::as_str).collect();
+    let skip: Vec<bool> = (0..n).map(|i| i % 37 == 0).collect();
+    let (range, cap) = (2500.0, 9);
+    let start = |states: &[ShipState], tick: u64| {
+        CpaWork::start(&refs, states, &skip, range, cap, (tick, tick as f64), None)
+    };
+    // The old table is larger than the new (closer ships, more targets) and then smaller.
+    let mut old = table(start(&fleet(150.0, 0.0), 1));
+    for (k, spacing) in [1400.0, 100.0, 2000.0].into_iter().enumerate() {
+        let states = fleet(spacing, k as f64);
+        let tick = 2 + k as u64;
+        let old_len = old.len();
+        // Given the old table at the start, or after some ships' targets were made.
+        let mut work = start(&states, tick);
+        if k == 1 {
+            assert!(work.advance(150).is_none());
+        }
+        work.adopt(old);
+        assert!(work.adopted());
+        let over = table(work);
+        let afresh = table(start(&states, tick));
+        let json = |c: &Cpa| serde_json::to_string(&c.table(&|_, _| true)).unwrap();
+        assert_eq!(json(&over), json(&afresh), "spacing {spacing}");
+        assert_ne!(over.len(), old_len, "the fleet changed its table's size");
+        assert_eq!(over.kept_d2.len(), afresh.kept_d2.len());
+        assert!(over
+            .kept_d2
+            .iter()
+            .zip(&afresh.kept_d2)
+            .all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert_eq!(over.by_id, afresh.by_id, "spacing {spacing}");
+        for id in &refs {
+            assert_eq!(over.reply(id), afresh.reply(id), "{id}, spacing {spacing}");
+        }
+        old = over;
+    }
+}
+
 /// A dense fleet: each ship keeps its nearest `max_targets`, the same ones a brute
 /// force over every pair picks; the reply and the table agree; the work spread over
 /// ticks gives the table made at once, bit for bit.
