@@ -5,7 +5,8 @@
 //! subscriber in another process), [`latency`] (helm order to published state),
 //! [`startup`] (process start to serving) and [`growth`] (CPU per tick against the fleet
 //! size, as an SVG). [`subscriber`] is the hidden subcommand the server bench spawns;
-//! `profile` is the server bench's `--profile-stages`.
+//! `profile` is the server bench's `--profile-stages`, `sub_process` its handle on the
+//! subscriber's process.
 //! With `--json` each prints one JSON object whose keys are a public contract.
 
 pub mod growth;
