@@ -72,6 +72,11 @@ pub(super) struct Roster {
     /// Counts the ships added and removed: the same count means the same ship at each
     /// index (what `confined`'s neighbour list is kept for).
     generation: u64,
+    /// The indices in id order (`index`'s values), as of `order_generation`: the frame's
+    /// states are made in this order every tick, and walking the map's nodes for it was
+    /// 60 % of that pass's own time at 20 000 ships (perf, docs/performance.md, session 18).
+    order: Vec<usize>,
+    order_generation: Option<u64>,
     max_ships: usize,
     /// Each model's steady speed at full ahead (what a requested speed is checked against).
     full_ahead_speed: HashMap<String, f64>,
@@ -382,7 +387,7 @@ impl Roster {
     /// allocation and its ships' strings are used again, where a fresh vector cost a
     /// 5 MB allocation (page faults on every tick) and two strings a ship at 20 000 ships.
     pub fn states_into(
-        &self,
+        &mut self,
         (tick, sim_time_s, wall_time_unix_ms): (u64, f64, u64),
         field: &EnvironmentField,
         plane: &SessionPlane,
@@ -390,10 +395,16 @@ impl Roster {
         aground: impl Fn(&str) -> bool,
         out: &mut Vec<ShipState>,
     ) {
+        if self.order_generation != Some(self.generation) {
+            self.order.clear();
+            self.order.extend(self.index.values().copied());
+            self.order_generation = Some(self.generation);
+        }
         let wind = field.wind_at(sim_time_s);
         let fleet = &self.fleet;
         out.truncate(self.len());
-        for (k, (i, ship)) in self.by_id().enumerate() {
+        for (k, &i) in self.order.iter().enumerate() {
+            let ship = &self.ships[i];
             let status = if fleet.frozen[i] {
                 ShipStatus::Frozen
             } else if aground(&ship.id) {
