@@ -315,11 +315,6 @@ impl Roster {
         self.index_of(id).is_some_and(|i| self.fleet.frozen[i])
     }
 
-    /// Every ship now, in id order, with its index.
-    pub fn by_id(&self) -> impl Iterator<Item = (usize, &ShipEntry)> {
-        self.index.values().map(|&i| (i, &self.ships[i]))
-    }
-
     pub fn len(&self) -> usize {
         self.ships.len()
     }
