@@ -39,6 +39,9 @@ pub struct ShipModel {
     /// single-ship path.
     consts: ModelConsts,
     lanes: ModelLanes,
+    /// Broadcast to eight lanes, for a fleet stepped by the AVX-512 copy
+    /// ([`crate::lanes::wide8`]); boxed, as it is used only where the CPU has AVX-512.
+    lanes8: Box<crate::lanes::wide8::batch::ModelLanes>,
 }
 
 /// Everything else in a model is computed from its spec.
@@ -121,6 +124,7 @@ impl ShipModel {
             wind,
             four_quadrant,
             lanes: ModelLanes::splat(&consts),
+            lanes8: Box::new(crate::lanes::wide8::batch::ModelLanes::splat(&consts)),
             consts,
         })
     }
@@ -175,6 +179,11 @@ impl ShipModel {
     /// lane step directly).
     pub fn lanes(&self) -> &ModelLanes {
         &self.lanes
+    }
+
+    /// The same broadcast to eight lanes.
+    pub fn lanes8(&self) -> &crate::lanes::wide8::batch::ModelLanes {
+        &self.lanes8
     }
 
     /// Scalar reference: the wind's force on the ship (`None` without windage or wind):

@@ -20,7 +20,7 @@ use super::consts::{
     WindLanes,
 };
 use super::shaft::{in_ship_range, series_load, EngineLanes};
-use super::simd::{clamp, clamp_abs, max0, saturated_ratio, sel, splat, yaw_rate_split, F};
+use super::simd::{clamp, clamp_abs, max0, saturated_ratio, sel, splat, yaw_rate_split, F, LANES};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// The constants of four ships of one family.
@@ -54,34 +54,29 @@ impl ModelLanes {
         }
     }
 
-    /// Lane `i` from `m[i]`; the four must be of one family (the caller groups them).
-    pub fn gather(m: [&ModelConsts; 4]) -> Self {
-        let hydro = match (&m[0].hydro, &m[1].hydro, &m[2].hydro, &m[3].hydro) {
-            (
-                HydroConsts::Paper(a),
-                HydroConsts::Paper(b),
-                HydroConsts::Paper(c),
-                HydroConsts::Paper(d),
-            ) => HydroLanes::Paper(PaperLanes::gather([a, b, c, d])),
-            (
-                HydroConsts::Standard(a),
-                HydroConsts::Standard(b),
-                HydroConsts::Standard(c),
-                HydroConsts::Standard(d),
-            ) => HydroLanes::Standard(StandardLanes::gather([a, b, c, d])),
-            _ => panic!("a lane group mixes model families"),
+    /// Lane `i` from `m[i]`; the lanes must be of one family (the caller groups them).
+    pub fn gather(m: [&ModelConsts; LANES]) -> Self {
+        let mixed = || -> ! { panic!("a lane group mixes model families") };
+        let hydro = match &m[0].hydro {
+            HydroConsts::Paper(_) => {
+                HydroLanes::Paper(PaperLanes::gather(&m.map(|m| match &m.hydro {
+                    HydroConsts::Paper(p) => p,
+                    HydroConsts::Standard(_) => mixed(),
+                })))
+            }
+            HydroConsts::Standard(_) => {
+                HydroLanes::Standard(StandardLanes::gather(&m.map(|m| match &m.hydro {
+                    HydroConsts::Standard(s) => s,
+                    HydroConsts::Paper(_) => mixed(),
+                })))
+            }
         };
         ModelLanes {
-            gear: GearLanes::gather([&m[0].gear, &m[1].gear, &m[2].gear, &m[3].gear]),
-            wind: WindLanes::gather([&m[0].wind, &m[1].wind, &m[2].wind, &m[3].wind]),
+            gear: GearLanes::gather(&m.map(|m| &m.gear)),
+            wind: WindLanes::gather(&m.map(|m| &m.wind)),
             hydro,
-            prop: PropLanes::gather([&m[0].prop, &m[1].prop, &m[2].prop, &m[3].prop]),
-            fourier: FourierLanes::gather([
-                &m[0].fourier,
-                &m[1].fourier,
-                &m[2].fourier,
-                &m[3].fourier,
-            ]),
+            prop: PropLanes::gather(&m.map(|m| &m.prop)),
+            fourier: FourierLanes::gather(&m.map(|m| &m.fourier)),
         }
     }
 }
@@ -109,8 +104,8 @@ impl EnvLanes {
         }
     }
 
-    pub fn gather(e: [&crate::Environment; 4]) -> Self {
-        let g = |f: fn(&crate::Environment) -> f64| F::new([f(e[0]), f(e[1]), f(e[2]), f(e[3])]);
+    pub fn gather(e: [&crate::Environment; LANES]) -> Self {
+        let g = |f: fn(&crate::Environment) -> f64| F::new(e.map(f));
         EnvLanes {
             current_north: g(|e| e.current_north_mps),
             current_east: g(|e| e.current_east_mps),
@@ -121,12 +116,12 @@ impl EnvLanes {
     }
 
     /// These surroundings with the four lanes' external forces, if any is not zero.
-    pub fn with_external(mut self, f: [&crate::ExternalForce; 4]) -> Self {
+    pub fn with_external(mut self, f: [&crate::ExternalForce; LANES]) -> Self {
         if f.iter().all(|f| f.is_zero()) {
             self.external = None;
             return self;
         }
-        let g = |c: fn(&crate::ExternalForce) -> f64| F::new([c(f[0]), c(f[1]), c(f[2]), c(f[3])]);
+        let g = |c: fn(&crate::ExternalForce) -> f64| F::new(f.map(c));
         let live = F::new(f.map(|f| if f.is_zero() { 0.0 } else { 1.0 })).simd_ne(F::ZERO);
         self.external = Some((
             live,

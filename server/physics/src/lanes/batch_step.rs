@@ -1,4 +1,5 @@
-//! One classical RK4 step of four ships at once: the production form of the integrator
+//! One classical RK4 step of four ships at once (eight in [`crate::lanes::wide8`]): the
+//! production form of the integrator
 //! ([`crate::lanes::integrator`] keeps the single-ship entry point, which runs this with the
 //! ship in every lane; [`crate::reference`] keeps the scalar formulation as the oracle).
 //!
@@ -9,11 +10,9 @@
 //! move, the library sine for a large heading change) are computed when *any* lane needs
 //! them and selected per lane, so each lane's value is the same whichever its neighbours.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-
 use super::batch::{derivatives_with_shaft, EnvLanes, HelmLanes, ModelLanes, StageInputs};
 use super::shaft::EngineLanes;
-use super::simd::{all_finite, clamp, sel, splat, F};
+use super::simd::{all_finite, clamp, sel, splat, F, LANES};
 use crate::engine::EngineState;
 
 /// Four ships' state, one lane each (the fields of [`crate::ShipState`]).
@@ -29,12 +28,12 @@ pub struct StateLanes {
     pub rps: F,
     /// Each lane's engine phase (see [`crate::ShipState::engine`]), advanced by
     /// [`EngineLanes::prepare`] before a step and carried through it unchanged.
-    pub engine: [Option<EngineState>; 4],
+    pub engine: [Option<EngineState>; LANES],
 }
 
 impl StateLanes {
-    pub fn gather(s: [&crate::ShipState; 4]) -> Self {
-        let g = |f: fn(&crate::ShipState) -> f64| F::new([f(s[0]), f(s[1]), f(s[2]), f(s[3])]);
+    pub fn gather(s: [&crate::ShipState; LANES]) -> Self {
+        let g = |f: fn(&crate::ShipState) -> f64| F::new(s.map(f));
         StateLanes {
             x: g(|s| s.x_m),
             y: g(|s| s.y_m),
@@ -44,7 +43,7 @@ impl StateLanes {
             r: g(|s| s.r_radps),
             rudder: g(|s| s.rudder_rad),
             rps: g(|s| s.rps),
-            engine: [s[0].engine, s[1].engine, s[2].engine, s[3].engine],
+            engine: s.map(|s| s.engine),
         }
     }
 
@@ -93,32 +92,23 @@ pub struct ControlLanes {
 }
 
 impl ControlLanes {
-    pub fn gather(c: [&crate::Controls; 4]) -> Self {
+    pub fn gather(c: [&crate::Controls; LANES]) -> Self {
         ControlLanes {
-            rudder_order: F::new([
-                c[0].rudder_order_rad,
-                c[1].rudder_order_rad,
-                c[2].rudder_order_rad,
-                c[3].rudder_order_rad,
-            ]),
-            rps_order: F::new([
-                c[0].rps_order,
-                c[1].rps_order,
-                c[2].rps_order,
-                c[3].rps_order,
-            ]),
+            rudder_order: F::new(c.map(|c| c.rudder_order_rad)),
+            rps_order: F::new(c.map(|c| c.rps_order)),
         }
     }
 }
 
-/// Advances four ships by `dt` seconds. Returns the new states and the mask of lanes
-/// whose new state is finite; a lane that is not keeps nothing of its result (the caller
-/// keeps the previous state, as [`crate::StepError`] says).
+/// Advances a group of ships (four; eight in [`crate::lanes::wide8`]) by `dt` seconds.
+/// Returns the new states and the mask of lanes whose new state is finite; a lane that is
+/// not keeps nothing of its result (the caller keeps the previous state, as
+/// [`crate::StepError`] says).
 ///
-/// Runs the copy of the step compiled with AVX2 where the CPU has it (unless
-/// [`force_portable`] said otherwise), the portable copy elsewhere: the same operations
-/// in the same order, so the same bits (see [`crate::lanes::lane`]; the lane tests
-/// compare both copies).
+/// Runs the copy of the step compiled for the width's vector registers where the CPU has
+/// them (AVX2 for four lanes, AVX-512 for eight; see [`crate::lanes::cpu`]), the portable
+/// copy elsewhere: the same operations in the same order, so the same bits (see
+/// [`crate::lanes::lane`]; the lane tests compare the copies).
 #[inline]
 pub fn rk4_lanes(
     model: &ModelLanes,
@@ -129,62 +119,17 @@ pub fn rk4_lanes(
     dt: f64,
 ) -> (StateLanes, F) {
     #[cfg(target_arch = "x86_64")]
-    if runs_avx2() {
+    if super::width::runs_vector() {
         #[allow(unsafe_code)] // The one unsafe block of the workspace (see the lints).
-        // SAFETY: the CPU has AVX2, checked by `runs_avx2`.
-        return unsafe { rk4_lanes_avx2(model, s, c, env, engine, dt) };
+        // SAFETY: the CPU has the features the width's vector copy is compiled with
+        // (AVX2, or the AVX-512 subsets), checked by `runs_vector`.
+        return unsafe { super::width::rk4_lanes_vector(model, s, c, env, engine, dt) };
     }
     rk4_lanes_portable(model, s, c, env, engine, dt)
 }
 
-/// Set by [`force_portable`]: the whole process steps with the portable copy.
-static PORTABLE_ONLY: AtomicBool = AtomicBool::new(false);
-
-/// Makes [`rk4_lanes`] run the portable copy even on a CPU with AVX2, for the whole
-/// process (`false` goes back to choosing by the CPU). Both copies give the same bits;
-/// this is how a test shows it of a whole session (the server sets it from its
-/// environment), and how a machine's two copies are compared by hand.
-pub fn force_portable(portable: bool) {
-    PORTABLE_ONLY.store(portable, Ordering::Relaxed);
-}
-
-/// Whether this CPU has AVX2 (what [`rk4_lanes`] runs unless told otherwise).
-pub fn cpu_has_avx2() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        return true;
-    }
-    false
-}
-
-#[inline]
-fn runs_avx2() -> bool {
-    cpu_has_avx2() && !PORTABLE_ONLY.load(Ordering::Relaxed)
-}
-
-/// Which copy of the step [`rk4_lanes`] runs: `"avx2"` or `"portable"`.
-pub fn lane_code() -> &'static str {
-    if runs_avx2() {
-        "avx2"
-    } else {
-        "portable"
-    }
-}
-
-/// The step compiled with AVX2's 256-bit registers, float and integer. Not FMA: that is a
-/// feature of its own, left off, since fusing would change the rounding.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn rk4_lanes_avx2(
-    model: &ModelLanes,
-    s: &StateLanes,
-    c: &ControlLanes,
-    env: &EnvLanes,
-    engine: Option<&EngineLanes>,
-    dt: f64,
-) -> (StateLanes, F) {
-    rk4_body(model, s, c, env, engine, dt)
-}
+/// Re-exported where they were before the copies had a module of their own.
+pub use super::cpu::{cpu_has_avx2, force_portable, lane_code};
 
 /// The step for the build's baseline target (SSE2 pairs on x86-64); public so that the
 /// tests can check it against the copy [`rk4_lanes`] picks.
@@ -199,8 +144,10 @@ pub fn rk4_lanes_portable(
     rk4_body(model, s, c, env, engine, dt)
 }
 
+/// The step, inlined into each copy (the width's vector copy is in `width4.rs` and
+/// `width8.rs`).
 #[inline(always)]
-fn rk4_body(
+pub(super) fn rk4_body(
     model: &ModelLanes,
     s: &StateLanes,
     c: &ControlLanes,
@@ -375,9 +322,10 @@ fn axpy(y: &[F; 6], h: F, k: &[F; 6]) -> [F; 6] {
 
 #[cfg(test)]
 mod tests {
+    use super::super::batch::{EnvLanes, ModelLanes};
+    use super::super::shaft::EngineLanes;
+    use super::super::simd::{F, LANES};
     use super::{rk4_lanes, rk4_lanes_portable, ControlLanes, StateLanes};
-    use crate::lanes::batch::{EnvLanes, ModelLanes};
-    use crate::lanes::shaft::EngineLanes;
     use crate::{Controls, Environment, ShipModel, ShipSpec, ShipState, DEFAULT_DT_S};
 
     fn preset(text: &str) -> ShipModel {
@@ -385,7 +333,8 @@ mod tests {
         ShipModel::new(spec).expect("valid")
     }
 
-    /// Both copies of the step, four different ships in the lanes (one family per group),
+    /// Both copies of the step (of this width: the AVX2 or the AVX-512 copy against the
+    /// portable one), different ships in the lanes (one family per group),
     /// through hard-over turns, engine changes, astern, wind and current, and lanes that
     /// blow up or carry headings far beyond a turn: the same finite-lane mask and the
     /// same bits in every finite lane, every step.
@@ -405,37 +354,43 @@ mod tests {
             wind_north_mps: -8.0,
             wind_east_mps: 5.0,
         };
-        println!("lane code: {}", super::lane_code());
+        println!(
+            "{LANES} lanes, vector copy run: {}",
+            super::super::width::runs_vector()
+        );
         for family in [&paper, &standard] {
-            let m = [&family[0], &family[1], &family[1], &family[0]];
+            let m: [&ShipModel; LANES] = std::array::from_fn(|i| &family[[0, 1, 1, 0][i % 4]]);
             let lanes = ModelLanes::gather(m.map(|m| m.consts()));
             for env in [Environment::CALM, windy] {
                 let env = EnvLanes::splat(&env);
-                let mut states: [ShipState; 4] = std::array::from_fn(|i| {
+                // Lanes past the fourth take the first four's starts, turned and slowed.
+                let mut states: [ShipState; LANES] = std::array::from_fn(|i| {
                     let rps = m[i].spec.approach.rps;
+                    let later = (i / 4) as f64;
                     ShipState {
-                        psi_rad: [0.0, 1.0e3, -2.5, 7.0e15][i],
-                        u_mps: [0.5, -0.2, 0.0, 1.0][i] * m[i].length_m().sqrt(),
-                        rps: rps * [1.0, -0.5, 0.0, 0.7][i],
+                        psi_rad: [0.0, 1.0e3, -2.5, 7.0e15][i % 4] + 0.7 * later,
+                        u_mps: [0.5, -0.2, 0.0, 1.0][i % 4] * m[i].length_m().sqrt()
+                            / (1.0 + later),
+                        rps: rps * [1.0, -0.5, 0.0, 0.7][i % 4],
                         ..ShipState::default()
                     }
                 });
                 for k in 0..800 {
-                    let c: [Controls; 4] = std::array::from_fn(|i| Controls {
+                    let c: [Controls; LANES] = std::array::from_fn(|i| Controls {
                         rudder_order_rad: f64::to_radians(
-                            [35.0, -20.0, 10.0, 0.0][(k / 100 + i) % 4],
+                            [35.0, -20.0, 10.0, 0.0][((k + 37 * i) / 100 + i) % 4],
                         ),
                         rps_order: m[i].spec.approach.rps
-                            * [1.0, -0.8, 0.3, 0.0][(k / 200 + i) % 4],
+                            * [1.0, -0.8, 0.3, 0.0][(k / 200 + i + i / 4) % 4],
                     });
-                    let mut c = ControlLanes::gather([&c[0], &c[1], &c[2], &c[3]]);
+                    let mut c = ControlLanes::gather(std::array::from_fn(|i| &c[i]));
                     if k == 500 {
                         // One lane's order becomes NaN: its state goes non-finite.
                         let mut o = *c.rps_order.as_array();
                         o[2] = f64::NAN;
-                        c.rps_order = crate::lanes::simd::F::new(o);
+                        c.rps_order = F::new(o);
                     }
-                    let s = StateLanes::gather([&states[0], &states[1], &states[2], &states[3]]);
+                    let s = StateLanes::gather(std::array::from_fn(|i| &states[i]));
                     let mut s = s;
                     let specs = m.map(|m| m.spec.engine.as_ref());
                     let orders = *c.rps_order.as_array();
@@ -446,7 +401,12 @@ mod tests {
                         rk4_lanes_portable(&lanes, &s, &c, &env, e.as_ref(), DEFAULT_DT_S);
                     assert_eq!(fa.to_bits(), fb.to_bits(), "step {k}");
                     if k == 500 {
-                        assert_eq!(fa.to_bitmask(), 0b1011, "the NaN order blows lane 2 up");
+                        let all = (1 << LANES) - 1;
+                        assert_eq!(
+                            fa.to_bitmask(),
+                            all & !0b100,
+                            "the NaN order blows lane 2 up"
+                        );
                     }
                     for (i, state) in states.iter_mut().enumerate() {
                         let (p, q) = (a.lane(i), b.lane(i));

@@ -16,6 +16,19 @@
 
 use super::simd::F;
 
+/// What a record's lane form is made of: [`F`], four lanes, or the eight lanes of
+/// [`crate::lanes::wide8`]'s `F`. The records and their lane forms are declared once here
+/// for both widths (the eight-lane copy of the lane code names them through aliases), so
+/// a model's constants are made once whichever copy steps it.
+pub trait LaneVec: Copy + std::fmt::Debug {
+    /// Lanes in the vector.
+    const LANES: usize;
+    /// Lane `i` holds `f(i)`.
+    fn from_fn(f: impl FnMut(usize) -> f64) -> Self;
+    /// Every lane holds `x`.
+    fn splat(x: f64) -> Self;
+}
+
 /// Declares a record of `f64` constants and its lane form with `gather` and `splat`.
 macro_rules! lane_record {
     ($(#[$m:meta])* $scalar:ident => $lanes:ident { $($(#[$fm:meta])* $f:ident),* $(,)? }) => {
@@ -25,17 +38,19 @@ macro_rules! lane_record {
 
         /// Lane form: lane `i` holds the constants of the ship in lane `i`.
         #[derive(Debug, Clone, Copy)]
-        pub struct $lanes { $(pub $f: F),* }
+        pub struct $lanes<V = F> { $(pub $f: V),* }
 
-        impl $lanes {
+        impl<V: LaneVec> $lanes<V> {
+            /// Lane `i` from `p[i]`; `p` has one record per lane.
             #[inline]
-            pub fn gather(p: [&$scalar; 4]) -> Self {
-                $lanes { $($f: F::new([p[0].$f, p[1].$f, p[2].$f, p[3].$f])),* }
+            pub fn gather(p: &[&$scalar]) -> Self {
+                assert_eq!(p.len(), V::LANES, "one record per lane");
+                $lanes { $($f: V::from_fn(|i| p[i].$f)),* }
             }
 
             #[inline]
             pub fn splat(p: &$scalar) -> Self {
-                $lanes { $($f: F::splat(p.$f)),* }
+                $lanes { $($f: V::splat(p.$f)),* }
             }
         }
     };
@@ -204,11 +219,11 @@ impl FourierConsts {
 
 /// Lane form of [`FourierConsts`].
 #[derive(Debug, Clone, Copy)]
-pub struct FourierLanes {
-    pub a_t: [F; FOURIER_TERMS],
-    pub b_t: [F; FOURIER_TERMS],
-    pub a_q: [F; FOURIER_TERMS],
-    pub b_q: [F; FOURIER_TERMS],
+pub struct FourierLanes<V = F> {
+    pub a_t: [V; FOURIER_TERMS],
+    pub b_t: [V; FOURIER_TERMS],
+    pub a_q: [V; FOURIER_TERMS],
+    pub b_q: [V; FOURIER_TERMS],
     /// How many leading terms the series must sum: past them every coefficient of every
     /// lane is +0.0, the zero padding of a shorter set (21 terms of B4-70 P/D 1.0 among
     /// 31), whose terms add exactly nothing (see [`crate::lanes::shaft::series_load`]).
@@ -216,10 +231,12 @@ pub struct FourierLanes {
     pub terms: usize,
 }
 
-impl FourierLanes {
-    pub fn gather(p: [&FourierConsts; 4]) -> Self {
+impl<V: LaneVec> FourierLanes<V> {
+    /// Lane `i` from `p[i]`; `p` has one record per lane.
+    pub fn gather(p: &[&FourierConsts]) -> Self {
+        assert_eq!(p.len(), V::LANES, "one record per lane");
         let g = |f: fn(&FourierConsts) -> &[f64; FOURIER_TERMS]| {
-            std::array::from_fn(|k| F::new([f(p[0])[k], f(p[1])[k], f(p[2])[k], f(p[3])[k]]))
+            std::array::from_fn(|k| V::from_fn(|i| f(p[i])[k]))
         };
         let terms = p.iter().map(|c| c.terms).max().unwrap_or(0).max(2);
         FourierLanes {
@@ -232,7 +249,7 @@ impl FourierLanes {
     }
 
     pub fn splat(p: &FourierConsts) -> Self {
-        Self::gather([p; 4])
+        Self::gather(&vec![p; V::LANES])
     }
 }
 

@@ -8,21 +8,17 @@
 //! state vector; only the cache line at a boundary is shared, and it is written once per
 //! call).
 //!
-//! Within a chunk, ships are taken four at a time into lane groups of one model family
-//! (all paper-family ships of the chunk in index order, then all MMG-standard ones); a
-//! last, partial group is padded with copies of its first ship. A group whose four ships
-//! share one `Arc<ShipModel>` broadcasts its constants, otherwise they are gathered per
-//! lane. Lanes never mix ([`crate::lanes::simd`]), so none of this — which group, which lane,
+//! Within a chunk, ships are taken four at a time (eight where the CPU runs the AVX-512
+//! copy, [`crate::lanes::wide8`]; the groups' code is `lanes/group.rs`) into lane groups
+//! of one model family (all paper-family ships of the chunk in index order, then all
+//! MMG-standard ones); a last, partial group is padded with copies of its first ship. A
+//! group whose ships share one `Arc<ShipModel>` broadcasts its constants, otherwise they
+//! are gathered per lane. Lanes never mix ([`crate::lanes::simd`]), so none of this — which group, which lane,
 //! which thread, the padding — changes a ship's trajectory by a bit; the fleet tests
 //! check exactly that.
 
 use std::sync::Arc;
 
-use super::batch::{EnvLanes, ModelLanes};
-use super::batch_step::{rk4_lanes, ControlLanes, StateLanes};
-use super::consts::HydroConsts;
-use super::shaft::EngineLanes;
-use super::simd::{F, LANES};
 use crate::environment::EnvironmentField;
 use crate::model::ShipModel;
 use crate::state::{Controls, Environment, ExternalForce, ShipState};
@@ -78,6 +74,10 @@ pub struct StepStats {
     pub newly_frozen: Vec<usize>,
 }
 
+/// Chunks start on multiples of this (the wider copy's lanes), so that only a thread's
+/// last group can be partial.
+const GROUP_ALIGN: usize = super::wide8::simd::LANES;
+
 /// Below this many ships a second thread costs more than it saves.
 pub const SHIPS_PER_THREAD_MIN: usize = 512;
 
@@ -120,7 +120,7 @@ pub fn step_fleet_in(
 }
 
 /// Where a step's environment comes from.
-enum Sampler<'a> {
+pub(crate) enum Sampler<'a> {
     Uniform(Environment),
     Field {
         field: &'a EnvironmentField,
@@ -130,7 +130,7 @@ enum Sampler<'a> {
 
 impl Sampler<'_> {
     #[inline]
-    fn at(&self, step: usize, s: &ShipState) -> Environment {
+    pub(crate) fn at(&self, step: usize, s: &ShipState) -> Environment {
         match self {
             Sampler::Uniform(env) => *env,
             Sampler::Field { field, winds } => field.at(winds[step], s.x_m, s.y_m),
@@ -187,7 +187,7 @@ fn step_with(
     }
     // Chunk boundaries on whole lane groups, so that only the last chunk can end in a
     // partial group; the calling thread takes the last chunk instead of idling.
-    let chunk = n.div_ceil(threads).div_ceil(LANES) * LANES;
+    let chunk = n.div_ceil(threads).div_ceil(GROUP_ALIGN) * GROUP_ALIGN;
     let mut per_thread: Vec<Vec<usize>> = Vec::new();
     std::thread::scope(|scope| {
         let mut parts = models
@@ -245,13 +245,14 @@ fn step_with(
     stats
 }
 
+/// One chunk's step, eight ships to a group where the CPU runs the AVX-512 copy
+/// ([`crate::lanes::wide8`]), four elsewhere: the same trajectories either way.
 #[allow(clippy::too_many_arguments)]
 fn step_chunk(
     models: &[Arc<ShipModel>],
     states: &mut [ShipState],
     controls: &[Controls],
     frozen: &mut [bool],
-    // The whole fleet's mask and external forces (or empty); this chunk starts at `offset`.
     skip: &[bool],
     external: &[ExternalForce],
     env: &Sampler<'_>,
@@ -260,127 +261,22 @@ fn step_chunk(
     offset: usize,
     newly_frozen: &mut Vec<usize>,
 ) {
-    let skipped = |i: usize| skip.get(offset + i).copied().unwrap_or(false);
-    let paper = |m: &ShipModel| matches!(m.consts().hydro, HydroConsts::Paper(_));
-    for family_is_paper in [true, false] {
-        let mut group = [0usize; LANES];
-        let mut len = 0;
-        for i in 0..states.len() {
-            if frozen[i] || skipped(i) || paper(&models[i]) != family_is_paper {
-                continue;
-            }
-            group[len] = i;
-            len += 1;
-            if len == LANES {
-                let g = Group {
-                    models,
-                    controls,
-                    external,
-                    offset,
-                    idx: group,
-                    len,
-                };
-                g.step(states, frozen, env, dt, steps, offset, newly_frozen);
-                len = 0;
-            }
-        }
-        if len > 0 {
-            // Padding: copies of the group's first ship, a valid state.
-            let g0 = group[0];
-            for slot in &mut group[len..] {
-                *slot = g0;
-            }
-            let g = Group {
-                models,
-                controls,
-                external,
-                offset,
-                idx: group,
-                len,
-            };
-            g.step(states, frozen, env, dt, steps, offset, newly_frozen);
-        }
-    }
-}
-
-/// Up to four ships of one family, by index into the chunk; lanes `len..` are padding.
-struct Group<'a> {
-    models: &'a [Arc<ShipModel>],
-    controls: &'a [Controls],
-    /// The whole fleet's external forces (or empty), the chunk starting at `offset`.
-    external: &'a [ExternalForce],
-    offset: usize,
-    idx: [usize; LANES],
-    len: usize,
-}
-
-impl Group<'_> {
-    #[allow(clippy::too_many_arguments)]
-    fn step(
-        &self,
-        states: &mut [ShipState],
-        frozen: &mut [bool],
-        env: &Sampler<'_>,
-        dt: f64,
-        steps: u32,
-        offset: usize,
-        newly_frozen: &mut Vec<usize>,
-    ) {
-        let idx = self.idx;
-        let first = &self.models[idx[0]];
-        let gathered;
-        let model: &ModelLanes = if idx.iter().all(|&i| Arc::ptr_eq(&self.models[i], first)) {
-            first.lanes()
-        } else {
-            gathered = ModelLanes::gather(idx.map(|i| self.models[i].consts()));
-            &gathered
-        };
-        let controls = ControlLanes::gather(idx.map(|i| &self.controls[i]));
-        let engines = idx.map(|i| self.models[i].spec.engine.as_ref());
-        let orders = idx.map(|i| self.controls[i].rps_order);
-        let mut s = StateLanes::gather(idx.map(|i| &states[i]));
-        let external =
-            (!self.external.is_empty()).then(|| idx.map(|i| self.external[self.offset + i]));
-        let with_external = |e: EnvLanes| match &external {
-            Some(f) => e.with_external([&f[0], &f[1], &f[2], &f[3]]),
-            None => e,
-        };
-        let uniform = match env {
-            Sampler::Uniform(e) => Some(with_external(EnvLanes::splat(e))),
-            Sampler::Field { .. } => None,
-        };
-        // Lanes still being stepped (all true to start).
-        let mut alive = F::ZERO.simd_eq(F::ZERO);
-        for k in 0..steps as usize {
-            let env_k = match &uniform {
-                Some(e) => *e,
-                None => {
-                    let e: [Environment; LANES] = std::array::from_fn(|j| env.at(k, &s.lane(j)));
-                    with_external(EnvLanes::gather([&e[0], &e[1], &e[2], &e[3]]))
-                }
-            };
-            // The engine's phase moves once per step, before it (docs/engine.md §2).
-            let rps = *s.rps.as_array();
-            let engine = EngineLanes::prepare(engines, &mut s.engine, orders, rps, dt);
-            let (next, finite) = rk4_lanes(model, &s, &controls, &env_k, engine.as_ref(), dt);
-            let keep = alive & finite;
-            let failed = (alive & !finite).to_bitmask();
-            if failed != 0 {
-                for j in 0..self.len {
-                    if failed & (1 << j) != 0 {
-                        frozen[idx[j]] = true;
-                        newly_frozen.push(offset + idx[j]);
-                    }
-                }
-            }
-            s = StateLanes::select(keep, &next, &s);
-            alive = keep;
-            if alive.to_bitmask() & ((1 << self.len) - 1) == 0 {
-                break;
-            }
-        }
-        for j in 0..self.len {
-            states[idx[j]] = s.lane(j);
-        }
-    }
+    let step = if super::cpu::runs_avx512() {
+        super::wide8::group::step_chunk
+    } else {
+        super::group::step_chunk
+    };
+    step(
+        models,
+        states,
+        controls,
+        frozen,
+        skip,
+        external,
+        env,
+        dt,
+        steps,
+        offset,
+        newly_frozen,
+    );
 }

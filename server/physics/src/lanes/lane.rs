@@ -1,10 +1,11 @@
-//! The lane type of the batched physics: four `f64` lanes, one ship each, written as
-//! plain lane-by-lane Rust so that the compiler picks the vector instructions.
+//! The lane type of the batched physics: four `f64` lanes, one ship each (eight in
+//! [`crate::lanes::wide8`]; the width is `width4.rs` or `width8.rs`), written as plain
+//! lane-by-lane Rust so that the compiler picks the vector instructions.
 //!
 //! Why our own type rather than `wide::f64x4`: `wide` chooses its instructions when the
 //! crate is compiled (SSE2 pairs on the default x86-64 target), so a portable binary could
 //! never use the 256-bit registers every current x86-64 CPU has. Here every operation is
-//! an `#[inline(always)]` function over `[f64; 4]`; [`crate::lanes::batch_step`] compiles the
+//! an `#[inline(always)]` function over `[f64; LANES]`; [`crate::lanes::batch_step`] compiles the
 //! whole RK4 step twice, once for the baseline target and once inside a function with
 //! AVX2 enabled, and picks one at run time. Both copies are the same IEEE-754 operations
 //! in the same order (add, subtract, multiply, divide, square root, compare, bitwise
@@ -23,35 +24,8 @@
 
 use std::ops::{Add, BitAnd, BitAndAssign, BitOr, BitXor, Div, Mul, Neg, Not, Sub};
 
-/// Four `f64` lanes.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[repr(C, align(32))]
-pub struct F([f64; 4]);
-
-/// Builds an `F` from an expression of the lane index.
-macro_rules! lanes {
-    (|$i:ident| $e:expr) => {{
-        $crate::lanes::lane::F::new([
-            {
-                let $i = 0;
-                $e
-            },
-            {
-                let $i = 1;
-                $e
-            },
-            {
-                let $i = 2;
-                $e
-            },
-            {
-                let $i = 3;
-                $e
-            },
-        ])
-    }};
-}
-pub(crate) use lanes;
+pub(crate) use super::width::lanes;
+pub use super::width::{F, LANES};
 
 const TRUE_BITS: u64 = u64::MAX;
 
@@ -61,32 +35,32 @@ fn mask(b: bool) -> f64 {
 }
 
 impl F {
-    pub const ZERO: F = F([0.0; 4]);
-    pub const ONE: F = F([1.0; 4]);
+    pub const ZERO: F = F([0.0; LANES]);
+    pub const ONE: F = F([1.0; LANES]);
 
     #[inline(always)]
-    pub const fn new(v: [f64; 4]) -> Self {
+    pub const fn new(v: [f64; LANES]) -> Self {
         F(v)
     }
 
     #[inline(always)]
     pub const fn splat(x: f64) -> Self {
-        F([x; 4])
+        F([x; LANES])
     }
 
     #[inline(always)]
-    pub fn as_array(&self) -> &[f64; 4] {
+    pub fn as_array(&self) -> &[f64; LANES] {
         &self.0
     }
 
     /// The lanes' bits.
     #[inline(always)]
-    pub fn to_bits(self) -> [u64; 4] {
+    pub fn to_bits(self) -> [u64; LANES] {
         self.0.map(f64::to_bits)
     }
 
     #[inline(always)]
-    pub fn from_bits(b: [u64; 4]) -> Self {
+    pub fn from_bits(b: [u64; LANES]) -> Self {
         F(b.map(f64::from_bits))
     }
 
@@ -171,28 +145,6 @@ impl F {
         lanes!(|i| mask(self.0[i].to_bits() >> 63 == 1))
     }
 
-    /// Bit `i` is the sign bit of lane `i` (of a mask: whether it is set).
-    #[inline(always)]
-    pub fn to_bitmask(self) -> u32 {
-        let b = self.to_bits();
-        ((b[0] >> 63) | (b[1] >> 63) << 1 | (b[2] >> 63) << 2 | (b[3] >> 63) << 3) as u32
-    }
-
-    /// Whether any lane of a mask is set (its sign bit; an OR reduction, cheaper than
-    /// assembling the bitmask).
-    #[inline(always)]
-    pub fn any(self) -> bool {
-        let b = self.to_bits();
-        (b[0] | b[1] | b[2] | b[3]) >> 63 != 0
-    }
-
-    /// Whether every lane of a mask is set.
-    #[inline(always)]
-    pub fn all(self) -> bool {
-        let b = self.to_bits();
-        (b[0] & b[1] & b[2] & b[3]) >> 63 != 0
-    }
-
     /// Round half to even, for |x| ≤ 2⁵² by adding and removing 2⁵² (the current rounding
     /// mode is the default, to nearest) with x's sign kept (−0.4 gives −0.0); larger
     /// values are integers already and NaN stays itself, as in `wide`.
@@ -209,6 +161,20 @@ impl F {
     #[inline(always)]
     pub fn flip_signs(self, sign: Self) -> Self {
         self ^ (sign & F::splat(-0.0))
+    }
+}
+
+impl super::consts::LaneVec for F {
+    const LANES: usize = LANES;
+
+    #[inline(always)]
+    fn from_fn(f: impl FnMut(usize) -> f64) -> Self {
+        F::new(std::array::from_fn(f))
+    }
+
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        F::splat(x)
     }
 }
 
@@ -269,15 +235,23 @@ impl Neg for F {
 
 #[cfg(test)]
 mod tests {
-    use super::F;
+    use super::{F, LANES};
     use wide::f64x4 as W;
 
-    fn w(x: F) -> W {
-        W::new(*x.as_array())
+    /// `wide` has four lanes: an `F` of this width is made of copies of four values, and
+    /// each of its groups of four is compared with `wide`'s result.
+    fn f4(v: [f64; 4]) -> F {
+        F::new(std::array::from_fn(|i| v[i % 4]))
     }
 
     fn same(a: F, b: W) -> bool {
-        a.to_bits() == b.to_array().map(f64::to_bits)
+        let w = b.to_array().map(f64::to_bits);
+        (0..LANES).all(|i| a.to_bits()[i] == w[i % 4])
+    }
+
+    /// A four-lane bitmask repeated over this width's lanes.
+    fn mask4(m: u32) -> u32 {
+        (0..LANES / 4).fold(0, |acc, k| acc | m << (4 * k))
     }
 
     const SAMPLES: [f64; 14] = [
@@ -301,9 +275,9 @@ mod tests {
     fn every_operation_gives_the_bits_wide_gives() {
         for a in SAMPLES.chunks(2) {
             for b in SAMPLES.chunks(2) {
-                let x = F::new([a[0], a[1], b[0], b[1]]);
-                let y = F::new([b[1], a[0], a[1], b[0]]);
-                let (p, q) = (w(x), w(y));
+                let (xs, ys) = ([a[0], a[1], b[0], b[1]], [b[1], a[0], a[1], b[0]]);
+                let (x, y) = (f4(xs), f4(ys));
+                let (p, q) = (W::new(xs), W::new(ys));
                 assert!(same(x + y, p + q));
                 assert!(same(x - y, p - q));
                 assert!(same(x * y, p * q));
@@ -325,7 +299,7 @@ mod tests {
                 assert!(same(x.round_ties_even(), p.round_ties_even()));
                 let m = x.simd_lt(y);
                 assert!(same(m.select(x, y), p.simd_lt(q).select(p, q)));
-                assert_eq!(m.to_bitmask(), p.simd_lt(q).to_bitmask());
+                assert_eq!(m.to_bitmask(), mask4(p.simd_lt(q).to_bitmask()));
                 assert_eq!(m.any(), p.simd_lt(q).any());
                 assert_eq!(m.all(), p.simd_lt(q).all());
             }

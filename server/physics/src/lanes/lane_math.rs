@@ -14,7 +14,7 @@
 // The coefficients as Cephes and `wide` print them, digits beyond an f64 included.
 #![allow(clippy::excessive_precision)]
 
-use super::lane::{lanes, F};
+use super::lane::{lanes, F, LANES};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, LOG2_E, PI};
 
 #[inline(always)]
@@ -227,7 +227,7 @@ impl F {
         // conversion itself, lane by lane.
         let two_52 = s(4503599627370496.0);
         let small = y.simd_lt(two_52).all();
-        let q: [u64; 4] = if small {
+        let q: [u64; LANES] = if small {
             (y + two_52).to_bits()
         } else {
             y.as_array().map(|v| v as i64 as u64)
@@ -269,15 +269,22 @@ impl F {
 
 #[cfg(test)]
 mod tests {
-    use super::F;
+    use super::{F, LANES};
     use wide::f64x4 as W;
 
-    fn bits(x: F) -> [u64; 4] {
+    fn bits(x: F) -> [u64; LANES] {
         x.to_bits()
     }
 
-    fn wbits(x: W) -> [u64; 4] {
-        x.to_array().map(f64::to_bits)
+    /// `wide`'s four lanes repeated over this width's (see [`f4`]).
+    fn wbits(x: W) -> [u64; LANES] {
+        let w = x.to_array().map(f64::to_bits);
+        std::array::from_fn(|i| w[i % 4])
+    }
+
+    /// An `F` of copies of four values: `wide` has four lanes.
+    fn f4(v: [f64; 4]) -> F {
+        F::new(std::array::from_fn(|i| v[i % 4]))
     }
 
     /// Ordinary values over the ranges the physics uses, and every special case.
@@ -319,7 +326,7 @@ mod tests {
     fn exp_and_sin_cos_give_wides_bits() {
         let v = inputs();
         for c in v.chunks_exact(4) {
-            let x = F::new([c[0], c[1], c[2], c[3]]);
+            let x = f4([c[0], c[1], c[2], c[3]]);
             let w = W::new([c[0], c[1], c[2], c[3]]);
             assert_eq!(bits(x.exp()), wbits(w.exp()), "exp {c:?}");
             let (s, co) = x.sin_cos();
@@ -338,7 +345,7 @@ mod tests {
             for c in coarse.chunks(4) {
                 let xs = [c[0], c[c.len().min(2) - 1], c[c.len() - 1], y];
                 let ys = [y, -y, y * 0.5, c[0]];
-                let (a, b) = (F::new(ys), F::new(xs));
+                let (a, b) = (f4(ys), f4(xs));
                 assert_eq!(
                     bits(a.atan2(b)),
                     wbits(W::new(ys).atan2(W::new(xs))),
@@ -350,7 +357,7 @@ mod tests {
             let ys = [c[0], c[1], c[2], c[3]];
             let xs = [c[4], c[0].abs(), c[2], -c[1]];
             assert_eq!(
-                bits(F::new(ys).atan2(F::new(xs))),
+                bits(f4(ys).atan2(f4(xs))),
                 wbits(W::new(ys).atan2(W::new(xs))),
                 "atan2 {ys:?} {xs:?}"
             );

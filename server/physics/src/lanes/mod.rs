@@ -9,7 +9,9 @@
 //!   operation for operation from `wide` so every CPU gives the same bits.
 //! - [`consts`]: a model's constants splatted into lanes, once per model.
 //! - [`batch`]: the forces and derivatives of four ships; [`batch_step`]: the RK4 step
-//!   of four ships, compiled for the baseline target and for AVX2.
+//!   of four ships, compiled for the baseline target and for AVX2 ([`cpu`] chooses).
+//! - [`wide8`]: the same files compiled again at eight lanes for AVX-512 (the width is
+//!   `width4.rs` / `width8.rs`, the one file that differs).
 //! - [`shaft`]: the four-quadrant propeller's thrust and torque and the reversing diesel's
 //!   shaft, for ships whose file has them.
 //! - [`integrator`]: the single-ship step (the ship in every lane); [`fleet`]: many
@@ -18,9 +20,14 @@
 pub mod batch;
 pub mod batch_step;
 pub mod consts;
+pub mod cpu;
 pub mod fleet;
+mod group;
 pub mod integrator;
 pub mod lane;
 pub mod lane_math;
 pub mod shaft;
 pub mod simd;
+pub mod wide8;
+#[path = "width4.rs"]
+mod width;

@@ -19,7 +19,7 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use super::consts::{FourierLanes, PropLanes, FOURIER_TERMS};
-use super::simd::{clamp, sel, splat, F};
+use super::simd::{clamp, sel, splat, F, LANES};
 use crate::engine::{torque_limit_fraction, Dir, EngineSpec, EngineState, Phase};
 
 /// The mask where the ship's own polynomial gives the thrust instead of the series:
@@ -126,17 +126,17 @@ impl EngineLanes {
     /// constants. `None` when no lane has an engine: the step then runs exactly as before
     /// the engine existed. A lane without an engine keeps `None` in `states`.
     pub fn prepare(
-        specs: [Option<&EngineSpec>; 4],
-        states: &mut [Option<EngineState>; 4],
-        orders: [f64; 4],
-        rps: [f64; 4],
+        specs: [Option<&EngineSpec>; LANES],
+        states: &mut [Option<EngineState>; LANES],
+        orders: [f64; LANES],
+        rps: [f64; LANES],
         dt: f64,
     ) -> Option<EngineLanes> {
         if specs.iter().all(Option::is_none) {
             return None;
         }
-        let mut lanes = [LaneEngine::OFF; 4];
-        for i in 0..4 {
+        let mut lanes = [LaneEngine::OFF; LANES];
+        for i in 0..LANES {
             if let Some(spec) = specs[i] {
                 let st = states[i].get_or_insert_with(|| EngineState::running(rps[i]));
                 st.update(spec, orders[i], rps[i], dt);

@@ -17,10 +17,8 @@
 //! run-time choice between the portable and the AVX2 copy of the step nor building with
 //! `-C target-feature=+fma` / `target-cpu=native` changes a bit.
 
-pub use super::lane::F;
-
-/// Lanes in a group.
-pub const LANES: usize = 4;
+/// The lane type, and its lanes in a group (four; eight in [`crate::lanes::wide8`]).
+pub use super::lane::{F, LANES};
 
 #[inline(always)]
 pub fn splat(x: f64) -> F {

@@ -1,0 +1,156 @@
+//! One chunk of a fleet's step, a lane group at a time: the part of
+//! [`crate::lanes::fleet`] that depends on the lane width, compiled again at eight lanes
+//! in [`crate::lanes::wide8`].
+
+use std::sync::Arc;
+
+use super::batch::{EnvLanes, ModelLanes};
+use super::batch_step::{rk4_lanes, ControlLanes, StateLanes};
+use super::consts::HydroConsts;
+use super::shaft::EngineLanes;
+use super::simd::{F, LANES};
+use crate::lanes::fleet::Sampler;
+use crate::model::ShipModel;
+use crate::state::{Controls, Environment, ExternalForce, ShipState};
+
+/// Steps the chunk's ships (see [`crate::lanes::fleet`] for the grouping and padding).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn step_chunk(
+    models: &[Arc<ShipModel>],
+    states: &mut [ShipState],
+    controls: &[Controls],
+    frozen: &mut [bool],
+    // The whole fleet's mask and external forces (or empty); this chunk starts at `offset`.
+    skip: &[bool],
+    external: &[ExternalForce],
+    env: &Sampler<'_>,
+    dt: f64,
+    steps: u32,
+    offset: usize,
+    newly_frozen: &mut Vec<usize>,
+) {
+    let skipped = |i: usize| skip.get(offset + i).copied().unwrap_or(false);
+    let paper = |m: &ShipModel| matches!(m.consts().hydro, HydroConsts::Paper(_));
+    for family_is_paper in [true, false] {
+        let mut group = [0usize; LANES];
+        let mut len = 0;
+        for i in 0..states.len() {
+            if frozen[i] || skipped(i) || paper(&models[i]) != family_is_paper {
+                continue;
+            }
+            group[len] = i;
+            len += 1;
+            if len == LANES {
+                let g = Group {
+                    models,
+                    controls,
+                    external,
+                    offset,
+                    idx: group,
+                    len,
+                };
+                g.step(states, frozen, env, dt, steps, offset, newly_frozen);
+                len = 0;
+            }
+        }
+        if len > 0 {
+            // Padding: copies of the group's first ship, a valid state.
+            let g0 = group[0];
+            for slot in &mut group[len..] {
+                *slot = g0;
+            }
+            let g = Group {
+                models,
+                controls,
+                external,
+                offset,
+                idx: group,
+                len,
+            };
+            g.step(states, frozen, env, dt, steps, offset, newly_frozen);
+        }
+    }
+}
+
+/// Up to [`LANES`] ships of one family, by index into the chunk; lanes `len..` are
+/// padding.
+struct Group<'a> {
+    models: &'a [Arc<ShipModel>],
+    controls: &'a [Controls],
+    /// The whole fleet's external forces (or empty), the chunk starting at `offset`.
+    external: &'a [ExternalForce],
+    offset: usize,
+    idx: [usize; LANES],
+    len: usize,
+}
+
+impl Group<'_> {
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &self,
+        states: &mut [ShipState],
+        frozen: &mut [bool],
+        env: &Sampler<'_>,
+        dt: f64,
+        steps: u32,
+        offset: usize,
+        newly_frozen: &mut Vec<usize>,
+    ) {
+        let idx = self.idx;
+        let first = &self.models[idx[0]];
+        let gathered;
+        let model: &ModelLanes = if idx.iter().all(|&i| Arc::ptr_eq(&self.models[i], first)) {
+            super::width::model_lanes(first)
+        } else {
+            gathered = ModelLanes::gather(idx.map(|i| self.models[i].consts()));
+            &gathered
+        };
+        let controls = ControlLanes::gather(idx.map(|i| &self.controls[i]));
+        let engines = idx.map(|i| self.models[i].spec.engine.as_ref());
+        let orders = idx.map(|i| self.controls[i].rps_order);
+        let mut s = StateLanes::gather(idx.map(|i| &states[i]));
+        let external =
+            (!self.external.is_empty()).then(|| idx.map(|i| self.external[self.offset + i]));
+        let with_external = |e: EnvLanes| match &external {
+            Some(f) => e.with_external(std::array::from_fn(|j| &f[j])),
+            None => e,
+        };
+        let uniform = match env {
+            Sampler::Uniform(e) => Some(with_external(EnvLanes::splat(e))),
+            Sampler::Field { .. } => None,
+        };
+        // Lanes still being stepped (all true to start).
+        let mut alive = F::ZERO.simd_eq(F::ZERO);
+        for k in 0..steps as usize {
+            let env_k = match &uniform {
+                Some(e) => *e,
+                None => {
+                    let e: [Environment; LANES] = std::array::from_fn(|j| env.at(k, &s.lane(j)));
+                    with_external(EnvLanes::gather(std::array::from_fn(|j| &e[j])))
+                }
+            };
+            // The engine's phase moves once per step, before it (docs/engine.md §2).
+            let rps = *s.rps.as_array();
+            let engine = EngineLanes::prepare(engines, &mut s.engine, orders, rps, dt);
+            let (next, finite) = rk4_lanes(model, &s, &controls, &env_k, engine.as_ref(), dt);
+            let keep = alive & finite;
+            let failed = (alive & !finite).to_bitmask();
+            if failed != 0 {
+                for j in 0..self.len {
+                    if failed & (1 << j) != 0 {
+                        frozen[idx[j]] = true;
+                        newly_frozen.push(offset + idx[j]);
+                    }
+                }
+            }
+            s = StateLanes::select(keep, &next, &s);
+            alive = keep;
+            if alive.to_bitmask() & ((1 << self.len) - 1) == 0 {
+                break;
+            }
+        }
+        for j in 0..self.len {
+            states[idx[j]] = s.lane(j);
+        }
+    }
+}

@@ -1,0 +1,123 @@
+//! The lane width of [`crate::lanes::wide8`]: eight `f64` lanes, a 512-bit AVX-512
+//! register (two AVX2 registers, or four SSE2 pairs, where the CPU has no AVX-512). It
+//! stands in for `width4.rs` in the same lane code.
+//!
+//! Only what depends on the width lives here: the lane type's storage and alignment, the
+//! macro that builds a value lane by lane, and the reductions of a mask. Everything else
+//! of [`F`] is in [`crate::lanes::lane`], written once for both widths.
+
+/// Lanes in a group.
+pub const LANES: usize = 8;
+
+/// Eight `f64` lanes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(64))]
+pub struct F(pub(super) [f64; LANES]);
+
+/// Builds an `F` from an expression of the lane index, each lane written out (what the
+/// compiler turns into one vector operation).
+macro_rules! lanes {
+    (|$i:ident| $e:expr) => {{
+        F::new([
+            {
+                let $i = 0;
+                $e
+            },
+            {
+                let $i = 1;
+                $e
+            },
+            {
+                let $i = 2;
+                $e
+            },
+            {
+                let $i = 3;
+                $e
+            },
+            {
+                let $i = 4;
+                $e
+            },
+            {
+                let $i = 5;
+                $e
+            },
+            {
+                let $i = 6;
+                $e
+            },
+            {
+                let $i = 7;
+                $e
+            },
+        ])
+    }};
+}
+pub(crate) use lanes;
+
+/// A model's constants in this width's lanes, made once with the model.
+#[inline]
+pub(super) fn model_lanes(m: &crate::model::ShipModel) -> &super::batch::ModelLanes {
+    m.lanes8()
+}
+
+impl F {
+    /// Bit `i` is the sign bit of lane `i` (of a mask: whether it is set).
+    #[inline(always)]
+    pub fn to_bitmask(self) -> u32 {
+        let b = self.to_bits();
+        let mut m = 0;
+        for (i, b) in b.iter().enumerate() {
+            m |= ((b >> 63) as u32) << i;
+        }
+        m
+    }
+
+    /// Whether any lane of a mask is set (its sign bit; an OR reduction, cheaper than
+    /// assembling the bitmask).
+    #[inline(always)]
+    pub fn any(self) -> bool {
+        let b = self.to_bits();
+        (b[0] | b[1] | b[2] | b[3] | b[4] | b[5] | b[6] | b[7]) >> 63 != 0
+    }
+
+    /// Whether every lane of a mask is set.
+    #[inline(always)]
+    pub fn all(self) -> bool {
+        let b = self.to_bits();
+        (b[0] & b[1] & b[2] & b[3] & b[4] & b[5] & b[6] & b[7]) >> 63 != 0
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod vector {
+    use super::super::batch::{EnvLanes, ModelLanes};
+    use super::super::batch_step::{rk4_body, ControlLanes, StateLanes};
+    use super::super::shaft::EngineLanes;
+    use super::F;
+
+    /// Whether the CPU runs this width's vector copy of the step.
+    #[inline]
+    pub(in super::super) fn runs_vector() -> bool {
+        super::super::cpu::runs_avx512()
+    }
+
+    /// The step compiled with AVX-512's 512-bit registers and mask registers
+    /// (foundation, doubleword and quadword, vector length). Not FMA: AVX-512 implies
+    /// the FMA instructions, but the code never asks for a fused multiply-add and Rust
+    /// never contracts `a * b + c`, so the rounding is that of the other copies.
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+    pub(in super::super) fn rk4_lanes_vector(
+        model: &ModelLanes,
+        s: &StateLanes,
+        c: &ControlLanes,
+        env: &EnvLanes,
+        engine: Option<&EngineLanes>,
+        dt: f64,
+    ) -> (StateLanes, F) {
+        rk4_body(model, s, c, env, engine, dt)
+    }
+}
+#[cfg(target_arch = "x86_64")]
+pub(super) use vector::{rk4_lanes_vector, runs_vector};
