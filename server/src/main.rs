@@ -76,10 +76,13 @@ fn main() -> std::process::ExitCode {
 }
 
 /// `WHEELHOUSE_LANE_CODE=portable` makes the physics step with its portable copy even on
-/// an AVX2 CPU (`avx2` insists on the AVX2 copy, `auto` or unset chooses by the CPU).
-/// Both give the same bits; this is how a recording is shown to verify with either.
+/// an AVX2 or AVX-512 CPU, `avx2` with the four-lane AVX2 copy even on an AVX-512 CPU,
+/// `avx512` insists on the eight-lane AVX-512 copy; `auto` or unset chooses by the CPU.
+/// All give the same bits; this is how a recording is shown to verify with each.
 fn lane_code_from_env() -> Result<(), String> {
-    use wheelhouse::physics::lanes::batch_step::{cpu_has_avx2, force_portable};
+    use wheelhouse::physics::lanes::cpu::{
+        cpu_has_avx2, cpu_has_avx512, force_avx2, force_portable,
+    };
     const VAR: &str = "WHEELHOUSE_LANE_CODE";
     match std::env::var(VAR).as_deref() {
         Err(std::env::VarError::NotPresent) | Ok("" | "auto") => Ok(()),
@@ -87,9 +90,18 @@ fn lane_code_from_env() -> Result<(), String> {
             force_portable(true);
             Ok(())
         }
-        Ok("avx2") if cpu_has_avx2() => Ok(()),
+        Ok("avx2") if cpu_has_avx2() => {
+            force_avx2();
+            Ok(())
+        }
         Ok("avx2") => Err(format!("{VAR}=avx2, but this CPU has no AVX2")),
-        Ok(other) => Err(format!("{VAR}={other:?}: expected portable, avx2 or auto")),
+        Ok("avx512") if cpu_has_avx512() => Ok(()),
+        Ok("avx512") => Err(format!(
+            "{VAR}=avx512, but this CPU has no AVX-512 (F, DQ and VL)"
+        )),
+        Ok(other) => Err(format!(
+            "{VAR}={other:?}: expected portable, avx2, avx512 or auto"
+        )),
         Err(e) => Err(format!("{VAR}: {e}")),
     }
 }

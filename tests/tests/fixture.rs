@@ -136,16 +136,17 @@ fn the_sim_v1_recording_is_refused_naming_both_versions() {
 }
 
 #[test]
-fn the_portable_and_the_avx2_lane_code_both_reproduce_the_v2_v3_and_v4_recordings() {
+fn every_lane_code_reproduces_the_v2_v3_and_v4_recordings() {
     for version in VERIFIED {
-        both_lane_codes(version);
+        every_lane_code(version);
     }
 }
 
-fn both_lane_codes(version: u32) {
-    // The physics steps four ships at a time with a copy compiled for AVX2 where the CPU
-    // has it and a portable (SSE2) copy elsewhere. Both must give the recorded bits:
-    // WHEELHOUSE_LANE_CODE forces one or the other for the whole re-simulation.
+fn every_lane_code(version: u32) {
+    // The physics steps eight ships at a time with a copy compiled for AVX-512 where the
+    // CPU has it, four at a time with a copy for AVX2 where it has that, and with a
+    // portable (SSE2) copy elsewhere. Each must give the recorded bits (made before the
+    // AVX-512 copy existed): WHEELHOUSE_LANE_CODE picks one for the whole re-simulation.
     let path = fixture(version, "session.mcap");
     let mut codes = vec!["portable"];
     if std::arch::is_x86_feature_detected!("avx2") {
@@ -154,6 +155,15 @@ fn both_lane_codes(version: u32) {
         panic!("this CPU has no AVX2: the AVX2 copy of the physics step cannot be checked");
     } else {
         eprintln!("fixture: SKIPPED the AVX2 half: this CPU has no AVX2");
+    }
+    if std::arch::is_x86_feature_detected!("avx512f")
+        && std::arch::is_x86_feature_detected!("avx512dq")
+        && std::arch::is_x86_feature_detected!("avx512vl")
+    {
+        codes.push("avx512");
+    } else {
+        // The one hardware condition allowed: the copy cannot run here, and this says so.
+        println!("fixture: this CPU has no AVX-512: the avx512 lane code is not verified here");
     }
     for code in codes {
         let out = Command::new(wheelhouse_tests::binary())

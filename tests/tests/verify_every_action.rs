@@ -182,11 +182,20 @@ fn verify_identical(file: &Path, lanes: &str) -> Value {
     report
 }
 
-/// The lane codes this CPU can run: always the portable one, AVX2 where it exists.
+/// The lane codes this CPU can run: always the portable one, AVX2 and AVX-512 where they
+/// exist (a CPU without AVX-512 cannot run its copy, and this says so in the output).
 fn lane_codes() -> Vec<&'static str> {
     let mut codes = vec!["portable"];
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
         codes.push("avx2");
+    }
+    if std::arch::is_x86_feature_detected!("avx512f")
+        && std::arch::is_x86_feature_detected!("avx512dq")
+        && std::arch::is_x86_feature_detected!("avx512vl")
+    {
+        codes.push("avx512");
+    } else {
+        println!("this CPU has no AVX-512: the avx512 lane code is not verified here");
     }
     codes
 }

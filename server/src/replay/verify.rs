@@ -70,8 +70,8 @@ pub struct VerifyReport {
     pub placements: usize,
     pub autopilot_engagements: usize,
     pub manoeuvres: usize,
-    /// The copy of the physics step that re-simulated (`avx2` or `portable`, see
-    /// `WHEELHOUSE_LANE_CODE`): both give the same bits.
+    /// The copy of the physics step that re-simulated (`avx512`, `avx2` or `portable`,
+    /// see `WHEELHOUSE_LANE_CODE`): all give the same bits.
     pub lane_code: &'static str,
     /// The first tick of a file that starts later than tick 0 (a `serve --resume`
     /// continuation), verified from there.
@@ -348,7 +348,7 @@ pub fn verify(path: &Path) -> anyhow::Result<VerifyReport> {
             placements: 0,
             autopilot_engagements: 0,
             manoeuvres: 0,
-            lane_code: crate::physics::lanes::batch_step::lane_code(),
+            lane_code: crate::physics::lanes::cpu::lane_code(),
             resumed_at_tick: None,
             damage: None,
             first_difference: None,
