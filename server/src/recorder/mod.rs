@@ -106,7 +106,7 @@ impl Default for RecorderSettings {
             dir: PathBuf::from("recordings"),
             compression: "zstd".into(),
             compression_level: 1,
-            chunk_size_bytes: 8 << 20,
+            chunk_size_bytes: 64 << 20,
             flush_interval_s: 1.0,
             per_ship_channel_limit: 1000,
             message_indexes: true,

@@ -101,7 +101,7 @@ pub struct RunOptions {
     #[arg(long, value_name = "ENCODING", default_value = "protobuf", value_parser = ["protobuf", "json"])]
     pub fleet_encoding: String,
     /// The recording's chunk size before compression, the server's `[recording]
-    /// chunk_size_bytes` (default: the server's, 1 MiB), to measure what each costs.
+    /// chunk_size_bytes` (default: the server's, 64 MiB), to measure what each costs.
     #[arg(long, value_name = "BYTES", value_parser = clap::value_parser!(u64).range(1..))]
     pub chunk_bytes: Option<u64>,
     /// How the subscriber receives the fleet: `binary` (every state from the binary
