@@ -2,7 +2,8 @@
 //! a time: the production form of [`crate::paper`], [`crate::standard`] and
 //! [`crate::wind`].
 //!
-//! Layout: structure of arrays, one [`F`] (four `f64` lanes) per quantity, one ship per
+//! Layout: structure of arrays, one [`F`] (four `f64` lanes, eight in
+//! [`crate::lanes::wide8`]) per quantity, one ship per
 //! lane. One derivative evaluation is a long chain of dependent divisions, square roots
 //! and transcendental calls; a lone ship is latency-bound, so running four independent
 //! ships through the same instructions is what buys the speed (docs/physics.md §10:

@@ -1,4 +1,5 @@
-//! The production integrator: four ships at a time, one per lane of a 4-wide f64 vector.
+//! The production integrator: four ships at a time, one per lane of a 4-wide f64 vector
+//! (eight at a time in [`wide8`] where the CPU has AVX-512).
 //!
 //! Everything a session steps goes through here; the scalar models beside this folder
 //! (`paper`, `standard`, `wind`, `reference`) state the equations one ship at a time and
