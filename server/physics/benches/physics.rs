@@ -8,7 +8,7 @@
 //!
 //! Run with `cargo bench -p wheelhouse-physics`. Figures are per ship-step; compare ratios
 //! and medians, the build machines are shared and noisy. The lane code this CPU runs
-//! (`avx2` or `portable`, see `batch_step::lane_code`) is printed first.
+//! (`avx512`, `avx2` or `portable`, see `cpu::lane_code`) is printed first.
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -70,10 +70,7 @@ fn turning_state(m: &ShipModel) -> (ShipState, Controls) {
 }
 
 fn single_step(c: &mut Criterion) {
-    eprintln!(
-        "lane code: {}",
-        wheelhouse_physics::lanes::batch_step::lane_code()
-    );
+    eprintln!("lane code: {}", wheelhouse_physics::lanes::cpu::lane_code());
     let mut group = c.benchmark_group("rk4_step");
     group.throughput(Throughput::Elements(1));
     group.measurement_time(Duration::from_secs(3));

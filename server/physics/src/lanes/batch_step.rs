@@ -128,9 +128,6 @@ pub fn rk4_lanes(
     rk4_lanes_portable(model, s, c, env, engine, dt)
 }
 
-/// Re-exported where they were before the copies had a module of their own.
-pub use super::cpu::{cpu_has_avx2, force_portable, lane_code};
-
 /// The step for the build's baseline target (SSE2 pairs on x86-64); public so that the
 /// tests can check it against the copy [`rk4_lanes`] picks.
 pub fn rk4_lanes_portable(

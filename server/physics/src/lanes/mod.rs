@@ -18,6 +18,44 @@
 //! - [`integrator`]: the single-ship step (the ship in every lane); [`fleet`]: many
 //!   ships' data and the step that advances them all, on threads if asked.
 
+/// Declares, in a width's file (`width4.rs`, `width8.rs`), the copy of the step compiled
+/// with that width's vector features: `runs_vector` (whether the CPU runs it, by the
+/// named test of [`cpu`]) and `rk4_lanes_vector`, which [`batch_step::rk4_lanes`] calls
+/// only when `runs_vector` says so. Written once here, so the two copies differ only in
+/// the features named.
+macro_rules! vector_copy {
+    ($runs:ident, $features:literal, $doc:literal) => {
+        #[cfg(target_arch = "x86_64")]
+        mod vector {
+            use super::super::batch::{EnvLanes, ModelLanes};
+            use super::super::batch_step::{rk4_body, ControlLanes, StateLanes};
+            use super::super::shaft::EngineLanes;
+            use super::F;
+
+            /// Whether the CPU runs this width's vector copy of the step.
+            #[inline]
+            pub(in super::super) fn runs_vector() -> bool {
+                super::super::cpu::$runs()
+            }
+
+            #[doc = $doc]
+            #[target_feature(enable = $features)]
+            pub(in super::super) fn rk4_lanes_vector(
+                model: &ModelLanes,
+                s: &StateLanes,
+                c: &ControlLanes,
+                env: &EnvLanes,
+                engine: Option<&EngineLanes>,
+                dt: f64,
+            ) -> (StateLanes, F) {
+                rk4_body(model, s, c, env, engine, dt)
+            }
+        }
+        #[cfg(target_arch = "x86_64")]
+        pub(super) use vector::{rk4_lanes_vector, runs_vector};
+    };
+}
+
 pub mod batch;
 pub mod batch_step;
 pub mod consts;

@@ -70,32 +70,10 @@ impl F {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-mod vector {
-    use super::super::batch::{EnvLanes, ModelLanes};
-    use super::super::batch_step::{rk4_body, ControlLanes, StateLanes};
-    use super::super::shaft::EngineLanes;
-    use super::F;
-
-    /// Whether the CPU runs this width's vector copy of the step.
-    #[inline]
-    pub(in super::super) fn runs_vector() -> bool {
-        super::super::cpu::runs_avx2()
-    }
-
-    /// The step compiled with AVX2's 256-bit registers, float and integer. Not FMA: that
-    /// is a feature of its own, left off, since fusing would change the rounding.
-    #[target_feature(enable = "avx2")]
-    pub(in super::super) fn rk4_lanes_vector(
-        model: &ModelLanes,
-        s: &StateLanes,
-        c: &ControlLanes,
-        env: &EnvLanes,
-        engine: Option<&EngineLanes>,
-        dt: f64,
-    ) -> (StateLanes, F) {
-        rk4_body(model, s, c, env, engine, dt)
-    }
-}
-#[cfg(target_arch = "x86_64")]
-pub(super) use vector::{rk4_lanes_vector, runs_vector};
+// The width's vector copy of the step (the macro is in `lanes/mod.rs`).
+vector_copy!(
+    runs_avx2,
+    "avx2",
+    "The step compiled with AVX2's 256-bit registers, float and integer. Not FMA: that is \
+     a feature of its own, left off, since fusing would change the rounding."
+);

@@ -90,34 +90,12 @@ impl F {
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-mod vector {
-    use super::super::batch::{EnvLanes, ModelLanes};
-    use super::super::batch_step::{rk4_body, ControlLanes, StateLanes};
-    use super::super::shaft::EngineLanes;
-    use super::F;
-
-    /// Whether the CPU runs this width's vector copy of the step.
-    #[inline]
-    pub(in super::super) fn runs_vector() -> bool {
-        super::super::cpu::runs_avx512()
-    }
-
-    /// The step compiled with AVX-512's 512-bit registers and mask registers
-    /// (foundation, doubleword and quadword, vector length). Not FMA: AVX-512 implies
-    /// the FMA instructions, but the code never asks for a fused multiply-add and Rust
-    /// never contracts `a * b + c`, so the rounding is that of the other copies.
-    #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
-    pub(in super::super) fn rk4_lanes_vector(
-        model: &ModelLanes,
-        s: &StateLanes,
-        c: &ControlLanes,
-        env: &EnvLanes,
-        engine: Option<&EngineLanes>,
-        dt: f64,
-    ) -> (StateLanes, F) {
-        rk4_body(model, s, c, env, engine, dt)
-    }
-}
-#[cfg(target_arch = "x86_64")]
-pub(super) use vector::{rk4_lanes_vector, runs_vector};
+// The width's vector copy of the step (the macro is in `lanes/mod.rs`).
+vector_copy!(
+    runs_avx512,
+    "avx512f,avx512dq,avx512vl",
+    "The step compiled with AVX-512's 512-bit registers and mask registers (foundation, \
+     doubleword and quadword, vector length). Not FMA: AVX-512 implies the FMA \
+     instructions, but the code never asks for a fused multiply-add and Rust never \
+     contracts `a * b + c`, so the rounding is that of the other copies."
+);
