@@ -156,10 +156,8 @@ fn every_lane_code(version: u32) {
     } else {
         eprintln!("fixture: SKIPPED the AVX2 half: this CPU has no AVX2");
     }
-    if std::arch::is_x86_feature_detected!("avx512f")
-        && std::arch::is_x86_feature_detected!("avx512dq")
-        && std::arch::is_x86_feature_detected!("avx512vl")
-    {
+    // The server's own test of the CPU, the one that accepts or refuses `avx512`.
+    if wheelhouse::physics::lanes::cpu::cpu_has_avx512() {
         codes.push("avx512");
     } else {
         // The one hardware condition allowed: the copy cannot run here, and this says so.

@@ -189,10 +189,8 @@ fn lane_codes() -> Vec<&'static str> {
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
         codes.push("avx2");
     }
-    if std::arch::is_x86_feature_detected!("avx512f")
-        && std::arch::is_x86_feature_detected!("avx512dq")
-        && std::arch::is_x86_feature_detected!("avx512vl")
-    {
+    // The server's own test of the CPU, the one that accepts or refuses `avx512`.
+    if wheelhouse::physics::lanes::cpu::cpu_has_avx512() {
         codes.push("avx512");
     } else {
         println!("this CPU has no AVX-512: the avx512 lane code is not verified here");

@@ -518,7 +518,8 @@ async fn measure(
         // The window's ticks but the two at either end (a frame's tick and the loop's
         // count may differ by one), counted exactly from the binary frames.
         let counted_ticks = (s0.tick + 2)..=s1.tick.saturating_sub(2).max(s0.tick + 2);
-        let expected = (counted_ticks.end() - counted_ticks.start() + 1) * ships as u64;
+        let ticks_counted = counted_ticks.end() - counted_ticks.start() + 1;
+        let expected = ticks_counted * ships as u64;
         let in_ticks = sub.received_in(counted_ticks.clone()).await?;
         drop(sub);
         let ms = |d: Duration| r3(d.as_secs_f64() * 1e3);
@@ -551,7 +552,7 @@ async fn measure(
                     / (ticks_run as f64 * ships as f64 / wall).max(f64::MIN_POSITIVE)),
             },
             states_missing: in_ticks.map(|received| expected.saturating_sub(received)),
-            ticks_counted: in_ticks.map(|_| counted_ticks.end() - counted_ticks.start() + 1),
+            ticks_counted: in_ticks.map(|_| ticks_counted),
             fleet_samples_per_s: r3(
                 (r1.fleet_samples - r0.fleet_samples) as f64 / (r1.t_s - r0.t_s)
             ),
