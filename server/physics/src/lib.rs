@@ -9,9 +9,10 @@
 //! Determinism is bit-for-bit for a given build target: every ship is integrated by one
 //! implementation, the batched lane code of [`lanes::batch`] and [`lanes::batch_step`]
 //! (four ships per [`lanes::lane::F`], a lone ship in all four lanes; the same files
-//! compiled at eight lanes in [`lanes::wide8`] for a fleet on an AVX-512 CPU), whose
+//! compiled at eight lanes in [`lanes::wide8`] for a fleet on an AVX2 CPU and at sixteen in
+//! [`lanes::wide16`] on an AVX-512 one), whose
 //! lanes never mix, so a ship's trajectory is the same bits alone, in any lane, at any
-//! fleet index, at either width and on any thread count. Transcendental functions are `wide`'s polynomials, ported operation for
+//! fleet index, at any width and on any thread count. Transcendental functions are `wide`'s polynomials, ported operation for
 //! operation ([`lanes::lane_math`]; not the platform's libm, which glibc switches between FMA
 //! and non-FMA code at run time), and Rust never contracts `a * b + c` into a fused
 //! multiply-add on its own. The step is compiled twice, for the baseline target and with

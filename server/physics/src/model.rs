@@ -7,6 +7,8 @@
 //! formulation survives as [`ShipModel::scalar_derivatives_at`], the oracle of the tests
 //! and the baseline of the benchmark.
 
+use std::sync::OnceLock;
+
 use super::actuators::Actuators;
 use super::forces::Forces;
 use super::four_quadrant::{set_by_id, FourQuadrantPropeller};
@@ -39,9 +41,12 @@ pub struct ShipModel {
     /// single-ship path.
     consts: ModelConsts,
     lanes: ModelLanes,
-    /// Broadcast to eight lanes, for a fleet stepped by the AVX-512 copy
-    /// ([`crate::lanes::wide8`]); boxed, as it is used only where the CPU has AVX-512.
-    lanes8: Box<crate::lanes::wide8::batch::ModelLanes>,
+    /// Broadcast to eight lanes, for a fleet stepped by the AVX2 copy
+    /// ([`crate::lanes::wide8`]), and to sixteen for the AVX-512 copy
+    /// ([`crate::lanes::wide16`]): made on first use, so a process makes only the width
+    /// its CPU steps with (a fleet at sixteen lanes holds ~35 KB a model).
+    lanes8: OnceLock<Box<crate::lanes::wide8::batch::ModelLanes>>,
+    lanes16: OnceLock<Box<crate::lanes::wide16::batch::ModelLanes>>,
 }
 
 /// Everything else in a model is computed from its spec.
@@ -124,7 +129,8 @@ impl ShipModel {
             wind,
             four_quadrant,
             lanes: ModelLanes::splat(&consts),
-            lanes8: Box::new(crate::lanes::wide8::batch::ModelLanes::splat(&consts)),
+            lanes8: OnceLock::new(),
+            lanes16: OnceLock::new(),
             consts,
         })
     }
@@ -181,9 +187,16 @@ impl ShipModel {
         &self.lanes
     }
 
-    /// The same broadcast to eight lanes.
+    /// The same broadcast to eight lanes (made on the first call).
     pub fn lanes8(&self) -> &crate::lanes::wide8::batch::ModelLanes {
-        &self.lanes8
+        self.lanes8
+            .get_or_init(|| Box::new(crate::lanes::wide8::batch::ModelLanes::splat(&self.consts)))
+    }
+
+    /// The same broadcast to sixteen lanes (made on the first call).
+    pub fn lanes16(&self) -> &crate::lanes::wide16::batch::ModelLanes {
+        self.lanes16
+            .get_or_init(|| Box::new(crate::lanes::wide16::batch::ModelLanes::splat(&self.consts)))
     }
 
     /// Scalar reference: the wind's force on the ship (`None` without windage or wind):

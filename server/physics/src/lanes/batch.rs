@@ -2,8 +2,8 @@
 //! a time: the production form of [`crate::paper`], [`crate::standard`] and
 //! [`crate::wind`].
 //!
-//! Layout: structure of arrays, one [`F`] (four `f64` lanes, eight in
-//! [`crate::lanes::wide8`]) per quantity, one ship per
+//! Layout: structure of arrays, one [`F`] (four `f64` lanes, eight and sixteen in
+//! [`crate::lanes::wide8`] and [`crate::lanes::wide16`]) per quantity, one ship per
 //! lane. One derivative evaluation is a long chain of dependent divisions, square roots
 //! and transcendental calls; a lone ship is latency-bound, so running four independent
 //! ships through the same instructions is what buys the speed (docs/physics.md §10:
@@ -20,6 +20,7 @@ use super::consts::{
     FourierLanes, GearLanes, HydroConsts, ModelConsts, PaperLanes, PropLanes, StandardLanes,
     WindLanes,
 };
+use super::lane::lanes;
 use super::shaft::{in_ship_range, series_load, EngineLanes};
 use super::simd::{clamp, clamp_abs, max0, saturated_ratio, sel, splat, yaw_rate_split, F, LANES};
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -106,12 +107,11 @@ impl EnvLanes {
     }
 
     pub fn gather(e: [&crate::Environment; LANES]) -> Self {
-        let g = |f: fn(&crate::Environment) -> f64| F::new(e.map(f));
         EnvLanes {
-            current_north: g(|e| e.current_north_mps),
-            current_east: g(|e| e.current_east_mps),
-            wind_north: g(|e| e.wind_north_mps),
-            wind_east: g(|e| e.wind_east_mps),
+            current_north: lanes!(|i| e[i].current_north_mps),
+            current_east: lanes!(|i| e[i].current_east_mps),
+            wind_north: lanes!(|i| e[i].wind_north_mps),
+            wind_east: lanes!(|i| e[i].wind_east_mps),
             external: None,
         }
     }
@@ -122,14 +122,13 @@ impl EnvLanes {
             self.external = None;
             return self;
         }
-        let g = |c: fn(&crate::ExternalForce) -> f64| F::new(f.map(c));
-        let live = F::new(f.map(|f| if f.is_zero() { 0.0 } else { 1.0 })).simd_ne(F::ZERO);
+        let live = lanes!(|i| if f[i].is_zero() { 0.0 } else { 1.0 }).simd_ne(F::ZERO);
         self.external = Some((
             live,
             ForceLanes {
-                x: g(|f| f.x_n),
-                y: g(|f| f.y_n),
-                n: g(|f| f.n_nm),
+                x: lanes!(|i| f[i].x_n),
+                y: lanes!(|i| f[i].y_n),
+                n: lanes!(|i| f[i].n_nm),
             },
         ));
         self

@@ -1,4 +1,5 @@
-//! One classical RK4 step of four ships at once (eight in [`crate::lanes::wide8`]): the
+//! One classical RK4 step of four ships at once (eight and sixteen in
+//! [`crate::lanes::wide8`] and [`crate::lanes::wide16`]): the
 //! production form of the integrator
 //! ([`crate::lanes::integrator`] keeps the single-ship entry point, which runs this with the
 //! ship in every lane; [`crate::reference`] keeps the scalar formulation as the oracle).
@@ -11,6 +12,7 @@
 //! them and selected per lane, so each lane's value is the same whichever its neighbours.
 
 use super::batch::{derivatives_with_shaft, EnvLanes, HelmLanes, ModelLanes, StageInputs};
+use super::lane::lanes;
 use super::shaft::EngineLanes;
 use super::simd::{all_finite, clamp, sel, splat, F, LANES};
 use crate::engine::EngineState;
@@ -33,17 +35,27 @@ pub struct StateLanes {
 
 impl StateLanes {
     pub fn gather(s: [&crate::ShipState; LANES]) -> Self {
-        let g = |f: fn(&crate::ShipState) -> f64| F::new(s.map(f));
+        Self::gather_at(&s.map(|s| *s), &std::array::from_fn(|i| i))
+    }
+
+    /// Lane `i` from `states[idx[i]]`. Each field written out lane by lane (`lanes!`):
+    /// mapping a function pointer over the lanes was left sixteen calls a field.
+    #[inline]
+    pub fn gather_at(states: &[crate::ShipState], idx: &[usize; LANES]) -> Self {
+        let mut engine = [None; LANES];
+        for i in 0..LANES {
+            engine[i] = states[idx[i]].engine;
+        }
         StateLanes {
-            x: g(|s| s.x_m),
-            y: g(|s| s.y_m),
-            psi: g(|s| s.psi_rad),
-            u: g(|s| s.u_mps),
-            v: g(|s| s.v_mps),
-            r: g(|s| s.r_radps),
-            rudder: g(|s| s.rudder_rad),
-            rps: g(|s| s.rps),
-            engine: s.map(|s| s.engine),
+            x: lanes!(|i| states[idx[i]].x_m),
+            y: lanes!(|i| states[idx[i]].y_m),
+            psi: lanes!(|i| states[idx[i]].psi_rad),
+            u: lanes!(|i| states[idx[i]].u_mps),
+            v: lanes!(|i| states[idx[i]].v_mps),
+            r: lanes!(|i| states[idx[i]].r_radps),
+            rudder: lanes!(|i| states[idx[i]].rudder_rad),
+            rps: lanes!(|i| states[idx[i]].rps),
+            engine,
         }
     }
 
@@ -73,13 +85,16 @@ impl StateLanes {
             r: sel(mask, a.r, b.r),
             rudder: sel(mask, a.rudder, b.rudder),
             rps: sel(mask, a.rps, b.rps),
-            engine: std::array::from_fn(|i| {
-                if mask.to_bitmask() & (1 << i) != 0 {
-                    a.engine[i]
-                } else {
-                    b.engine[i]
+            engine: {
+                let m = mask.to_bitmask();
+                let mut e = b.engine;
+                for (i, e) in e.iter_mut().enumerate() {
+                    if m & (1 << i) != 0 {
+                        *e = a.engine[i];
+                    }
                 }
-            }),
+                e
+            },
         }
     }
 }
@@ -94,19 +109,29 @@ pub struct ControlLanes {
 impl ControlLanes {
     pub fn gather(c: [&crate::Controls; LANES]) -> Self {
         ControlLanes {
-            rudder_order: F::new(c.map(|c| c.rudder_order_rad)),
-            rps_order: F::new(c.map(|c| c.rps_order)),
+            rudder_order: lanes!(|i| c[i].rudder_order_rad),
+            rps_order: lanes!(|i| c[i].rps_order),
+        }
+    }
+
+    /// Lane `i` from `controls[idx[i]]`.
+    #[inline]
+    pub fn gather_at(controls: &[crate::Controls], idx: &[usize; LANES]) -> Self {
+        ControlLanes {
+            rudder_order: lanes!(|i| controls[idx[i]].rudder_order_rad),
+            rps_order: lanes!(|i| controls[idx[i]].rps_order),
         }
     }
 }
 
-/// Advances a group of ships (four; eight in [`crate::lanes::wide8`]) by `dt` seconds.
+/// Advances a group of ships (four; eight and sixteen in [`crate::lanes::wide8`] and [`crate::lanes::wide16`]) by
+/// `dt` seconds.
 /// Returns the new states and the mask of lanes whose new state is finite; a lane that is
 /// not keeps nothing of its result (the caller keeps the previous state, as
 /// [`crate::StepError`] says).
 ///
 /// Runs the copy of the step compiled for the width's vector registers where the CPU has
-/// them (AVX2 for four lanes, AVX-512 for eight; see [`crate::lanes::cpu`]), the portable
+/// them (AVX2 for four and eight lanes, AVX-512 for sixteen; see [`crate::lanes::cpu`]), the portable
 /// copy elsewhere: the same operations in the same order, so the same bits (see
 /// [`crate::lanes::lane`]; the lane tests compare the copies).
 #[inline]
@@ -160,27 +185,18 @@ pub(super) fn rk4_body(
     let rps_order = clamp(c.rps_order, gear.rps_max_astern, gear.rps_max_ahead);
     let target = clamp(c.rudder_order, -gear.max_rudder_rad, gear.max_rudder_rad);
     let delta_0 = s.rudder;
-    let rudder_at = |tau: F| {
-        let travel = gear.rudder_rate_radps * tau;
-        let gap = target - delta_0;
-        sel(
-            gap.abs().simd_le(travel),
-            target,
-            sel(gap.simd_gt(F::ZERO), delta_0 + travel, delta_0 - travel),
-        )
-    };
-    let delta_half = rudder_at(half);
-    let delta_1 = rudder_at(dt_v);
+    let rate = gear.rudder_rate_radps;
+    let delta_half = rudder_at(target, delta_0, rate, half);
+    let delta_1 = rudder_at(target, delta_0, rate, dt_v);
     let settled = s.rps.simd_eq(rps_order);
     let (n_0, n_half, n_1) = if settled.all() {
         (rps_order, rps_order, rps_order)
     } else {
-        let decay = |tau: F| (-tau / gear.engine_time_constant_s).exp();
-        let rps_at = |d: F| sel(settled, rps_order, rps_order + (s.rps - rps_order) * d);
+        let lag = gear.engine_time_constant_s;
         (
             sel(settled, rps_order, s.rps),
-            rps_at(decay(half)),
-            rps_at(decay(dt_v)),
+            rps_at(settled, rps_order, s.rps, lag, half),
+            rps_at(settled, rps_order, s.rps, lag, dt_v),
         )
     };
 
@@ -276,6 +292,28 @@ pub(super) fn rk4_body(
     };
     let finite = all_finite(&[y[0], y[1], y[2], y[3], y[4], y[5], delta_1, n_1]);
     (next, finite)
+}
+
+/// The rudder's angle `tau` seconds into the step, from `delta_0` towards `target` at
+/// `rate` rad/s (`Actuators::rudder_at`). A function, not a closure: a closure called
+/// twice was left a call, compiled without the vector copy's features.
+#[inline(always)]
+fn rudder_at(target: F, delta_0: F, rate: F, tau: F) -> F {
+    let travel = rate * tau;
+    let gap = target - delta_0;
+    sel(
+        gap.abs().simd_le(travel),
+        target,
+        sel(gap.simd_gt(F::ZERO), delta_0 + travel, delta_0 - travel),
+    )
+}
+
+/// The revolutions `tau` seconds into the step under the engine lag of time constant
+/// `lag` (`Actuators::rps_at`); lanes `settled` stand on their order.
+#[inline(always)]
+fn rps_at(settled: F, order: F, start: F, lag: F, tau: F) -> F {
+    let d = (-tau / lag).exp();
+    sel(settled, order, order + (start - order) * d)
 }
 
 /// (sin, cos) of ψ + Δ from those of ψ (see the scalar `rotated` in

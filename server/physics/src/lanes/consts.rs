@@ -16,9 +16,9 @@
 
 use super::simd::F;
 
-/// What a record's lane form is made of: [`F`], four lanes, or the eight lanes of
-/// [`crate::lanes::wide8`]'s `F`. The records and their lane forms are declared once here
-/// for both widths (the eight-lane copy of the lane code names them through aliases), so
+/// What a record's lane form is made of: [`F`], four lanes, or the eight and sixteen lanes
+/// of the `F` of [`crate::lanes::wide8`] and [`crate::lanes::wide16`]. The records and their lane forms are declared
+/// once here for every width (the wider copies of the lane code name them through aliases), so
 /// a model's constants are made once whichever copy steps it.
 pub trait LaneVec: Copy + std::fmt::Debug {
     /// Lanes in the vector.

@@ -1,6 +1,8 @@
-//! Which copy of the lane code this process runs, chosen once by the CPU: the eight-lane
-//! copy compiled for AVX-512 ([`crate::lanes::wide8`]) where the CPU has it, else the
-//! four-lane copy compiled for AVX2, else the four-lane copy for the baseline target.
+//! Which copy of the lane code this process runs, chosen once by the CPU: the sixteen-lane
+//! copy compiled for AVX-512 ([`crate::lanes::wide16`]) where the CPU has it, else the
+//! eight-lane copy compiled for AVX2 ([`crate::lanes::wide8`]), else the four-lane copy for
+//! the baseline target. (A ship stepped alone runs the four-lane code, AVX2 where the CPU
+//! has it.)
 //!
 //! Every copy is the same IEEE-754 operations in the same order, lane by lane, so the
 //! choice changes the time and never a bit (the lane tests compare the copies, and
@@ -23,8 +25,8 @@ pub fn force_portable(portable: bool) {
     FORCED.store(if portable { PORTABLE } else { AUTO }, Ordering::Relaxed);
 }
 
-/// Makes the physics run the four-lane AVX2 copy even on a CPU with AVX-512, for the
-/// whole process; the portable copy where the CPU has no AVX2.
+/// Makes the physics run the AVX2 copies (a fleet eight lanes to a group) even on a CPU
+/// with AVX-512, for the whole process; the portable copy where the CPU has no AVX2.
 pub fn force_avx2() {
     FORCED.store(AVX2, Ordering::Relaxed);
 }
@@ -38,7 +40,7 @@ pub fn cpu_has_avx2() -> bool {
     false
 }
 
-/// Whether this CPU has the AVX-512 subsets the eight-lane copy is compiled with
+/// Whether this CPU has the AVX-512 subsets the sixteen-lane copy is compiled with
 /// (foundation, doubleword and quadword, vector length).
 pub fn cpu_has_avx512() -> bool {
     #[cfg(target_arch = "x86_64")]
@@ -51,13 +53,13 @@ pub fn cpu_has_avx512() -> bool {
     false
 }
 
-/// Whether the four-lane step runs its AVX2 copy.
+/// Whether the four- and eight-lane steps run their AVX2 copies.
 #[inline]
 pub fn runs_avx2() -> bool {
     cpu_has_avx2() && FORCED.load(Ordering::Relaxed) != PORTABLE
 }
 
-/// Whether a fleet steps eight ships at a time with the AVX-512 copy.
+/// Whether a fleet steps sixteen ships at a time with the AVX-512 copy.
 #[inline]
 pub fn runs_avx512() -> bool {
     cpu_has_avx512() && FORCED.load(Ordering::Relaxed) == AUTO

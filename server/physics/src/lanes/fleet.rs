@@ -8,8 +8,9 @@
 //! state vector; only the cache line at a boundary is shared, and it is written once per
 //! call).
 //!
-//! Within a chunk, ships are taken four at a time (eight where the CPU runs the AVX-512
-//! copy, [`crate::lanes::wide8`]; the groups' code is `lanes/group.rs`) into lane groups
+//! Within a chunk, ships are taken sixteen at a time where the CPU runs the AVX-512 copy
+//! ([`crate::lanes::wide16`]), eight where it runs the AVX2 copy ([`crate::lanes::wide8`]),
+//! four elsewhere (the groups' code is `lanes/group.rs`) into lane groups
 //! of one model family (all paper-family ships of the chunk in index order, then all
 //! MMG-standard ones); a last, partial group is padded with copies of its first ship. A
 //! group whose ships share one `Arc<ShipModel>` broadcasts its constants, otherwise they
@@ -76,7 +77,7 @@ pub struct StepStats {
 
 /// Chunks start on multiples of this (the wider copy's lanes), so that only a thread's
 /// last group can be partial.
-const GROUP_ALIGN: usize = super::wide8::simd::LANES;
+const GROUP_ALIGN: usize = super::wide16::simd::LANES;
 
 /// Below this many ships a second thread costs more than it saves.
 pub const SHIPS_PER_THREAD_MIN: usize = 512;
@@ -245,8 +246,9 @@ fn step_with(
     stats
 }
 
-/// One chunk's step, eight ships to a group where the CPU runs the AVX-512 copy
-/// ([`crate::lanes::wide8`]), four elsewhere: the same trajectories either way.
+/// One chunk's step, sixteen ships to a group where the CPU runs the AVX-512 copy
+/// ([`crate::lanes::wide16`]), eight where it runs the AVX2 copy ([`crate::lanes::wide8`]),
+/// four (portable) elsewhere: the same trajectories either way.
 #[allow(clippy::too_many_arguments)]
 fn step_chunk(
     models: &[Arc<ShipModel>],
@@ -262,6 +264,8 @@ fn step_chunk(
     newly_frozen: &mut Vec<usize>,
 ) {
     let step = if super::cpu::runs_avx512() {
+        super::wide16::group::step_chunk
+    } else if super::cpu::runs_avx2() {
         super::wide8::group::step_chunk
     } else {
         super::group::step_chunk

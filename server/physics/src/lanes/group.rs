@@ -1,6 +1,6 @@
 //! One chunk of a fleet's step, a lane group at a time: the part of
-//! [`crate::lanes::fleet`] that depends on the lane width, compiled again at eight lanes
-//! in [`crate::lanes::wide8`].
+//! [`crate::lanes::fleet`] that depends on the lane width, compiled again at eight and
+//! sixteen lanes in [`crate::lanes::wide8`] and [`crate::lanes::wide16`].
 
 use std::sync::Arc;
 
@@ -105,10 +105,13 @@ impl Group<'_> {
             gathered = ModelLanes::gather(idx.map(|i| self.models[i].consts()));
             &gathered
         };
-        let controls = ControlLanes::gather(idx.map(|i| &self.controls[i]));
-        let engines = idx.map(|i| self.models[i].spec.engine.as_ref());
-        let orders = idx.map(|i| self.controls[i].rps_order);
-        let mut s = StateLanes::gather(idx.map(|i| &states[i]));
+        let controls = ControlLanes::gather_at(self.controls, &idx);
+        let mut engines = [None; LANES];
+        for (e, &i) in engines.iter_mut().zip(&idx) {
+            *e = self.models[i].spec.engine.as_ref();
+        }
+        let orders = *controls.rps_order.as_array();
+        let mut s = StateLanes::gather_at(states, &idx);
         let external =
             (!self.external.is_empty()).then(|| idx.map(|i| self.external[self.offset + i]));
         let with_external = |e: EnvLanes| match &external {

@@ -1,5 +1,6 @@
-//! The lane type of the batched physics: four `f64` lanes, one ship each (eight in
-//! [`crate::lanes::wide8`]; the width is `width4.rs` or `width8.rs`), written as plain
+//! The lane type of the batched physics: four `f64` lanes, one ship each (eight and
+//! sixteen in [`crate::lanes::wide8`] and [`crate::lanes::wide16`]; the width is `width4.rs`, `width8.rs` or
+//! `width16.rs`), written as plain
 //! lane-by-lane Rust so that the compiler picks the vector instructions.
 //!
 //! Why our own type rather than `wide::f64x4`: `wide` chooses its instructions when the
@@ -56,12 +57,17 @@ impl F {
     /// The lanes' bits.
     #[inline(always)]
     pub fn to_bits(self) -> [u64; LANES] {
-        self.0.map(f64::to_bits)
+        // A loop, not `map`: at sixteen lanes the compiler may leave `map` a call.
+        let mut b = [0; LANES];
+        for (b, x) in b.iter_mut().zip(&self.0) {
+            *b = x.to_bits();
+        }
+        b
     }
 
     #[inline(always)]
     pub fn from_bits(b: [u64; LANES]) -> Self {
-        F(b.map(f64::from_bits))
+        lanes!(|i| f64::from_bits(b[i]))
     }
 
     /// Clears the sign bit.

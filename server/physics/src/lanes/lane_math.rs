@@ -22,6 +22,19 @@ fn ma(a: F, b: F, c: F) -> F {
     a * b + c
 }
 
+/// `polynomial_5!(x2, …)` of `wide`. A function, not a closure: a closure called twice
+/// was left a call at sixteen lanes, compiled without the vector copy's features.
+#[inline(always)]
+fn polynomial_5(x2: F, c: &[F; 6]) -> F {
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    ma(
+        ma(c[3], x2, c[2]),
+        x4,
+        ma(ma(c[5], x2, c[4]), x8, ma(c[1], x2, c[0])),
+    )
+}
+
 #[inline(always)]
 fn mna(a: F, b: F, c: F) -> F {
     c - a * b
@@ -36,7 +49,8 @@ fn s(x: f64) -> F {
 #[inline(always)]
 fn pow2n(n: F) -> F {
     let a = n + s(1023.0 + 4503599627370496.0);
-    let std_result = F::from_bits(a.to_bits().map(|b| b << 52));
+    let a_bits = a.to_bits();
+    let std_result = lanes!(|i| f64::from_bits(a_bits[i] << 52));
     let is_sub = n.simd_lt(s(-1022.0));
     if is_sub.any() {
         let valid = n.simd_ge(s(-1074.0));
@@ -230,36 +244,32 @@ impl F {
         let q: [u64; LANES] = if small {
             (y + two_52).to_bits()
         } else {
-            y.as_array().map(|v| v as i64 as u64)
+            let mut q = [0; LANES];
+            for (q, y) in q.iter_mut().zip(y.as_array()) {
+                *q = *y as i64 as u64;
+            }
+            q
         };
         let x = mna(y, dp3, mna(y, dp2, mna(y, dp1, xa)));
         let x2 = x * x;
-        // polynomial_5!(x2, …).
-        let poly = |c: &[F; 6]| {
-            let x4 = x2 * x2;
-            let x8 = x4 * x4;
-            ma(
-                ma(c[3], x2, c[2]),
-                x4,
-                ma(ma(c[5], x2, c[4]), x8, ma(c[1], x2, c[0])),
-            )
-        };
-        let mut sn = poly(&ps);
-        let mut cs = poly(&pc);
+        let mut sn = polynomial_5(x2, &ps);
+        let mut cs = polynomial_5(x2, &pc);
         sn = ma(x * x2, sn, x);
         cs = ma(x2 * x2, cs, mna(x2, s(0.5), F::ONE));
-        let bit = |b: bool| if b { u64::MAX } else { 0 };
-        let swap = F::from_bits(q.map(|q| bit(q & 1 != 0)));
+        // Masks from q's bits as whole-lane operations (all ones where the bit is set);
+        // a closure mapped over the lanes was left a call at sixteen lanes.
+        let swap = lanes!(|i| f64::from_bits((q[i] & 1).wrapping_neg()));
         if !small {
-            let overflow =
-                F::from_bits(q.map(|q| bit(q as i64 > 0x80000000000000))) & xa.is_finite();
+            let overflow = lanes!(|i| f64::from_bits(
+                u64::from(q[i] as i64 > 0x80000000000000).wrapping_neg()
+            )) & xa.is_finite();
             sn = overflow.select(F::ZERO, sn);
             cs = overflow.select(F::ONE, cs);
         }
         let bits = self.to_bits();
         let sign_sin = lanes!(|i| f64::from_bits((q[i] << 62) ^ bits[i]));
         let sin1 = swap.select(cs, sn).flip_signs(sign_sin);
-        let sign_cos = F::from_bits(q.map(|q| (q.wrapping_add(1) & 2) << 62));
+        let sign_cos = lanes!(|i| f64::from_bits((q[i].wrapping_add(1) & 2) << 62));
         let cos1 = swap.select(sn, cs) ^ sign_cos;
         let finite = self.is_finite();
         let nan = F::splat(f64::NAN);

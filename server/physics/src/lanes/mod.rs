@@ -1,5 +1,6 @@
-//! The production integrator: four ships at a time, one per lane of a 4-wide f64 vector
-//! (eight at a time in [`wide8`] where the CPU has AVX-512).
+//! The production integrator: a group of ships at a time, one per lane of an f64 vector:
+//! sixteen in [`wide16`] where the CPU has AVX-512, eight in [`wide8`] where it has AVX2,
+//! four elsewhere and for a ship stepped alone.
 //!
 //! Everything a session steps goes through here; the scalar models beside this folder
 //! (`paper`, `standard`, `wind`, `reference`) state the equations one ship at a time and
@@ -11,14 +12,15 @@
 //! - [`consts`]: a model's constants splatted into lanes, once per model.
 //! - [`batch`]: the forces and derivatives of four ships; [`batch_step`]: the RK4 step
 //!   of four ships, compiled for the baseline target and for AVX2 ([`cpu`] chooses).
-//! - [`wide8`]: the same files compiled again at eight lanes for AVX-512 (the width is
-//!   `width4.rs` / `width8.rs`, the one file that differs).
+//! - [`wide8`] and [`wide16`]: the same files compiled again at eight lanes for AVX2 and
+//!   at sixteen for AVX-512, two registers a value (the width is `width4.rs`,
+//!   `width8.rs` or `width16.rs`, the one file that differs).
 //! - [`shaft`]: the four-quadrant propeller's thrust and torque and the reversing diesel's
 //!   shaft, for ships whose file has them.
 //! - [`integrator`]: the single-ship step (the ship in every lane); [`fleet`]: many
 //!   ships' data and the step that advances them all, on threads if asked.
 
-/// Declares, in a width's file (`width4.rs`, `width8.rs`), the copy of the step compiled
+/// Declares, in a width's file (`width4.rs`, `width8.rs`, `width16.rs`), the copy of the step compiled
 /// with that width's vector features: `runs_vector` (whether the CPU runs it, by the
 /// named test of [`cpu`]) and `rk4_lanes_vector`, which [`batch_step::rk4_lanes`] calls
 /// only when `runs_vector` says so. Written once here, so the two copies differ only in
@@ -67,6 +69,9 @@ pub mod lane;
 pub mod lane_math;
 pub mod shaft;
 pub mod simd;
+pub mod wide16;
 pub mod wide8;
 #[path = "width4.rs"]
 mod width;
+#[cfg(test)]
+mod width_tests;

@@ -19,6 +19,7 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use super::consts::{FourierLanes, PropLanes, FOURIER_TERMS};
+use super::lane::lanes;
 use super::simd::{clamp, sel, splat, F, LANES};
 use crate::engine::{torque_limit_fraction, Dir, EngineSpec, EngineState, Phase};
 
@@ -143,23 +144,22 @@ impl EngineLanes {
                 lanes[i] = LaneEngine::of(spec, st, orders[i]);
             }
         }
-        let g = |f: fn(&LaneEngine) -> f64| F::new(std::array::from_fn(|i| f(&lanes[i])));
-        let mask = |f: fn(&LaneEngine) -> bool| {
-            F::new(std::array::from_fn(|i| f(&lanes[i]) as u8 as f64)).simd_ne(F::ZERO)
-        };
+        // Each field written out lane by lane (`lanes!`): mapping a function pointer
+        // over the lanes was left a call a lane.
+        let mask = |f: F| f.simd_ne(F::ZERO);
         Some(EngineLanes {
-            on: mask(|l| l.on),
-            set: g(|l| l.set),
-            governed: mask(|l| l.governed),
-            governor_time_constant_s: g(|l| l.governor_time_constant_s),
-            load_up_from: g(|l| l.load_up_from),
-            load_up_rps_per_s: g(|l| l.load_up_rps_per_s),
-            torque_lo: g(|l| l.torque_lo),
-            torque_hi: g(|l| l.torque_hi),
-            torque_fixed: g(|l| l.torque_fixed),
-            friction_nm: g(|l| l.friction_nm),
-            mcr_rps: g(|l| l.mcr_rps),
-            two_pi_inertia: g(|l| l.two_pi_inertia),
+            on: mask(lanes!(|i| lanes[i].on as u8 as f64)),
+            set: lanes!(|i| lanes[i].set),
+            governed: mask(lanes!(|i| lanes[i].governed as u8 as f64)),
+            governor_time_constant_s: lanes!(|i| lanes[i].governor_time_constant_s),
+            load_up_from: lanes!(|i| lanes[i].load_up_from),
+            load_up_rps_per_s: lanes!(|i| lanes[i].load_up_rps_per_s),
+            torque_lo: lanes!(|i| lanes[i].torque_lo),
+            torque_hi: lanes!(|i| lanes[i].torque_hi),
+            torque_fixed: lanes!(|i| lanes[i].torque_fixed),
+            friction_nm: lanes!(|i| lanes[i].friction_nm),
+            mcr_rps: lanes!(|i| lanes[i].mcr_rps),
+            two_pi_inertia: lanes!(|i| lanes[i].two_pi_inertia),
         })
     }
 

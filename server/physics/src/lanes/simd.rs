@@ -17,7 +17,8 @@
 //! run-time choice between the portable and the AVX2 copy of the step nor building with
 //! `-C target-feature=+fma` / `target-cpu=native` changes a bit.
 
-/// The lane type, and its lanes in a group (four; eight in [`crate::lanes::wide8`]).
+/// The lane type, and its lanes in a group (four; eight and sixteen in
+/// [`crate::lanes::wide8`] and [`crate::lanes::wide16`]).
 pub use super::lane::{F, LANES};
 
 #[inline(always)]

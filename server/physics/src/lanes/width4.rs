@@ -1,6 +1,6 @@
 //! The lane width of [`crate::lanes`]: four `f64` lanes, a 256-bit AVX2 register (two
-//! SSE2 pairs on the baseline target). [`crate::lanes::wide8`] compiles the same lane code
-//! with `width8.rs` in this file's place.
+//! SSE2 pairs on the baseline target). [`crate::lanes::wide8`] and [`crate::lanes::wide16`] compile the same lane
+//! code with `width8.rs` and `width16.rs` in this file's place.
 //!
 //! Only what depends on the width lives here: the lane type's storage and alignment, the
 //! macro that builds a value lane by lane, and the reductions of a mask. Everything else

@@ -1,10 +1,15 @@
-//! The lane width of [`crate::lanes::wide8`]: eight `f64` lanes, a 512-bit AVX-512
-//! register (two AVX2 registers, or four SSE2 pairs, where the CPU has no AVX-512). It
-//! stands in for `width4.rs` in the same lane code.
+//! The lane width of [`crate::lanes::wide8`]: eight `f64` lanes, two 256-bit AVX2
+//! registers (four SSE2 pairs where the CPU has no AVX2). It stands in for `width4.rs` in
+//! the same lane code.
+//!
+//! Why two registers a value: one group's step is a long chain of dependent operations,
+//! so four lanes in one register leave the CPU waiting on latency; two independent halves
+//! let it overlap them (docs/performance.md, "Session 20": about a fourth of the four-lane
+//! AVX2 step's time; sixteen lanes, four registers, were slower).
 //!
 //! Only what depends on the width lives here: the lane type's storage and alignment, the
 //! macro that builds a value lane by lane, and the reductions of a mask. Everything else
-//! of [`F`] is in [`crate::lanes::lane`], written once for both widths.
+//! of [`F`] is in [`crate::lanes::lane`], written once for every width.
 
 /// Lanes in a group.
 pub const LANES: usize = 8;
@@ -92,10 +97,9 @@ impl F {
 
 // The width's vector copy of the step (the macro is in `lanes/mod.rs`).
 vector_copy!(
-    runs_avx512,
-    "avx512f,avx512dq,avx512vl",
-    "The step compiled with AVX-512's 512-bit registers and mask registers (foundation, \
-     doubleword and quadword, vector length). Not FMA: AVX-512 implies the FMA \
-     instructions, but the code never asks for a fused multiply-add and Rust never \
-     contracts `a * b + c`, so the rounding is that of the other copies."
+    runs_avx2,
+    "avx2",
+    "The step compiled with AVX2's 256-bit registers, float and integer, two to a value. \
+     Not FMA: that is a feature of its own, left off, since fusing would change the \
+     rounding."
 );

@@ -8,9 +8,9 @@
 //! process CPU time actually used, which shows whether every thread was busy (on a
 //! shared machine it is also the figure least disturbed by other load). `threads_used`
 //! is what the fleet step really ran: it takes one thread per 512 ships at most.
-//! `lane_code` names the copy of the step this CPU runs (`avx512`, eight ships at a time;
-//! `avx2` or `portable`, four; the same bits whichever; `WHEELHOUSE_LANE_CODE` picks a
-//! lesser one).
+//! `lane_code` names the copy of the step this CPU runs (`avx512`, sixteen ships at a
+//! time; `avx2`, eight; `portable`, four; the same bits whichever; `WHEELHOUSE_LANE_CODE`
+//! picks a lesser one).
 //!
 //! With `--reference`, the same fleet is then stepped as many times by the scalar
 //! reference integrator, ship after ship on one thread, and the figures of both come
