@@ -56,6 +56,17 @@ pub fn zenoh_config(settings: &ZenohSettings) -> anyhow::Result<zenoh::Config> {
         "transport/link/tx/queue/size/data",
         json(&settings.tx_queue_batches),
     )?;
+    if settings.wait_before_drop_ms > 1000 {
+        bail!(
+            "zenoh.wait_before_drop_ms: {} is not between 0 and 1000",
+            settings.wait_before_drop_ms
+        );
+    }
+    // Zenoh's unit is the microsecond.
+    set(
+        "transport/link/tx/queue/congestion_control/drop/wait_before_drop",
+        json(&(u64::from(settings.wait_before_drop_ms) * 1000)),
+    )?;
     match (&settings.user, &settings.password) {
         (Some(user), Some(password)) => {
             if user.is_empty() || user.contains(':') || password.is_empty() {
@@ -217,8 +228,21 @@ mod tests {
             let error = format!("{:#}", zenoh_config(&bad_queue).unwrap_err());
             assert!(error.contains("zenoh.tx_queue_batches"), "{error}");
         }
+        let bad_wait = ZenohSettings {
+            wait_before_drop_ms: 1001,
+            ..ZenohSettings::default()
+        };
+        let error = format!("{:#}", zenoh_config(&bad_wait).unwrap_err());
+        assert!(error.contains("zenoh.wait_before_drop_ms"), "{error}");
         let config = zenoh_config(&ZenohSettings::default()).unwrap();
         assert_eq!(get(&config, "transport/link/tx/queue/size/data"), 16);
+        assert_eq!(
+            get(
+                &config,
+                "transport/link/tx/queue/congestion_control/drop/wait_before_drop"
+            ),
+            10_000
+        );
     }
 
     /// A file of its own for each test (they run in parallel), removed when dropped.

@@ -85,6 +85,13 @@ pub struct ZenohSettings {
     /// (zenoh's `transport/link/tx/queue/size/data`, whose default is 2): a tick's burst
     /// of states waits there for the socket instead of being dropped.
     pub tx_queue_batches: u8,
+    /// Most milliseconds a put with congestion control *drop* waits for room in a link's
+    /// queue before it is dropped, 0 to 1000 (zenoh's
+    /// `transport/link/tx/queue/congestion_control/drop/wait_before_drop`, whose default is
+    /// 1 ms). Once a link has dropped, its later samples drop at once until its queue
+    /// drains, so a stalled subscriber costs the publishing task this wait once, not per
+    /// sample.
+    pub wait_before_drop_ms: u32,
 }
 
 impl Default for ZenohSettings {
@@ -103,6 +110,7 @@ impl Default for ZenohSettings {
             config_file: None,
             per_ship_state_keys: 1000,
             tx_queue_batches: 16,
+            wait_before_drop_ms: 10,
         }
     }
 }
