@@ -133,6 +133,11 @@ pub struct ServerFigures {
     /// memory has them equal.
     pub rss_mb_first_quarter: f64,
     pub rss_mb_last_quarter: f64,
+    /// RSS at the window's end less RSS 30 s before it (the issue's "growth over the last
+    /// 30 s", which leaves out the first seconds' warm-up), MiB and per cent of the
+    /// earlier figure; `null` for a window shorter than 30 s.
+    pub rss_growth_last_30s_mb: Option<f64>,
+    pub rss_growth_last_30s_percent: Option<f64>,
     /// The server's `per_ship_state_keys` in this run.
     pub per_ship_state_keys: usize,
     /// What the subscriber received the states as (`--subscribe`).
@@ -356,10 +361,23 @@ pub(super) fn config(
     Ok(config)
 }
 
-/// Mean RSS over the first and last quarters of a window.
+/// Mean RSS over the first and last quarters of a window, and the RSS at its end and 30 s
+/// before it.
 struct RssQuarters {
     first_quarter: f64,
     last_quarter: f64,
+    /// (30 s before the end, the end), when the window is that long.
+    last_30s: Option<(f64, f64)>,
+}
+
+/// The sampled RSS 30 s before the last sample and at it, `samples` being (seconds into
+/// the window, MiB) in time order; `None` when they span less than 30 s.
+fn last_30s(samples: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let &(end_s, end) = samples.last()?;
+    let from = end_s - 30.0;
+    // The last sample at or before `from`, and so at least 30 s before the end.
+    let before = samples.iter().rev().find(|s| s.0 <= from + 1e-9)?;
+    Some((before.1, end))
 }
 
 /// Waits out the window that started at `start`, sampling this process's RSS (and calling
@@ -371,6 +389,7 @@ async fn rss_over(
 ) -> anyhow::Result<RssQuarters> {
     const EVERY: Duration = Duration::from_millis(500);
     let window = Duration::from_secs_f64(seconds);
+    // (seconds into the window, MiB).
     let mut samples = vec![(0.0, rss_mb()?)];
     loop {
         let left = window.saturating_sub(start.elapsed());
@@ -378,7 +397,7 @@ async fn rss_over(
             break;
         }
         tokio::time::sleep(left.min(EVERY)).await;
-        samples.push((start.elapsed().as_secs_f64() / seconds, rss_mb()?));
+        samples.push((start.elapsed().as_secs_f64(), rss_mb()?));
         also()?;
     }
     let mean = |keep: &dyn Fn(f64) -> bool| {
@@ -386,8 +405,9 @@ async fn rss_over(
         v.iter().sum::<f64>() / v.len().max(1) as f64
     };
     Ok(RssQuarters {
-        first_quarter: mean(&|at| at <= 0.25),
-        last_quarter: mean(&|at| at >= 0.75),
+        first_quarter: mean(&|at| at <= 0.25 * seconds),
+        last_quarter: mean(&|at| at >= 0.75 * seconds),
+        last_30s: last_30s(&samples),
     })
 }
 
@@ -542,6 +562,8 @@ async fn measure(
             rss_growth_mb: r3(rss1 - rss0),
             rss_mb_first_quarter: r3(rss.first_quarter),
             rss_mb_last_quarter: r3(rss.last_quarter),
+            rss_growth_last_30s_mb: rss.last_30s.map(|(a, b)| r3(b - a)),
+            rss_growth_last_30s_percent: rss.last_30s.map(|(a, b)| r3((b - a) / a * 100.0)),
             per_ship_state_keys: options.per_ship_state_keys,
             subscribe: options.subscribe.clone(),
             fleet_encoding: options.fleet_encoding.clone(),
@@ -597,4 +619,25 @@ async fn measure(
     figures.states_recorded = states;
     figures.mcap_bytes_per_state = r3(bytes as f64 / states.max(1) as f64);
     Ok(figures)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::last_30s;
+
+    #[test]
+    fn the_last_30_s_run_from_the_sample_30_s_before_the_end() {
+        // Every 0.5 s over 60 s: 500 MiB rising 1 MiB a second.
+        let samples: Vec<(f64, f64)> = (0..=120)
+            .map(|k| (k as f64 * 0.5, 500.0 + k as f64 * 0.5))
+            .collect();
+        assert_eq!(last_30s(&samples), Some((530.0, 560.0)));
+        // A last sample off the half-second grid still looks back a full 30 s.
+        let mut late = samples.clone();
+        late.push((60.2, 561.0));
+        assert_eq!(last_30s(&late), Some((530.0, 561.0)));
+        // Shorter than 30 s: nothing to say.
+        assert_eq!(last_30s(&samples[..59]), None);
+        assert_eq!(last_30s(&[]), None);
+    }
 }
