@@ -75,9 +75,10 @@ fn main() -> std::process::ExitCode {
     }
 }
 
-/// `WHEELHOUSE_LANE_CODE=portable` makes the physics step with its portable copy even on
-/// an AVX2 or AVX-512 CPU, `avx2` with the four-lane AVX2 copy even on an AVX-512 CPU,
-/// `avx512` insists on the eight-lane AVX-512 copy; `auto` or unset chooses by the CPU.
+/// `WHEELHOUSE_LANE_CODE=portable` makes the physics step with its portable copy (four
+/// lanes) even on an AVX2 or AVX-512 CPU, `avx2` with the AVX2 copies (a fleet eight lanes
+/// to a group) even on an AVX-512 CPU, `avx512` insists on the sixteen-lane AVX-512 copy;
+/// `auto` or unset chooses by the CPU.
 /// All give the same bits; this is how a recording is shown to verify with each.
 fn lane_code_from_env() -> Result<(), String> {
     use wheelhouse::physics::lanes::cpu::{

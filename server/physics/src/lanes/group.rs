@@ -146,7 +146,13 @@ impl Group<'_> {
                     }
                 }
             }
-            s = StateLanes::select(keep, &next, &s);
+            // Every lane kept (the usual case): the new states as they are, the same bits
+            // as the select, without it.
+            s = if keep.all() {
+                next
+            } else {
+                StateLanes::select(keep, &next, &s)
+            };
             alive = keep;
             if alive.to_bitmask() & ((1 << self.len) - 1) == 0 {
                 break;

@@ -133,9 +133,12 @@ pub struct ServerFigures {
     /// memory has them equal.
     pub rss_mb_first_quarter: f64,
     pub rss_mb_last_quarter: f64,
-    /// RSS at the window's end less RSS 30 s before it (the issue's "growth over the last
-    /// 30 s", which leaves out the first seconds' warm-up), MiB and per cent of the
-    /// earlier figure; `null` for a window shorter than 30 s.
+    /// The issue's "growth over the last 30 s" (which leaves out the first seconds'
+    /// warm-up): the rise over 30 s of the least-squares line through the RSS samples of
+    /// the window's last 30 s, MiB and per cent of that line's value 30 s before the end;
+    /// `null` for a window shorter than 30 s. A line, not the end sample less one 30 s
+    /// earlier: RSS steps up and down within each second (the recorder's chunk, a tick's
+    /// buffers), and two single samples caught those steps.
     pub rss_growth_last_30s_mb: Option<f64>,
     pub rss_growth_last_30s_percent: Option<f64>,
     /// The server's `per_ship_state_keys` in this run.
@@ -361,23 +364,37 @@ pub(super) fn config(
     Ok(config)
 }
 
-/// Mean RSS over the first and last quarters of a window, and the RSS at its end and 30 s
-/// before it.
+/// Mean RSS over the first and last quarters of a window, and its trend over the last 30 s.
 struct RssQuarters {
     first_quarter: f64,
     last_quarter: f64,
-    /// (30 s before the end, the end), when the window is that long.
+    /// The fitted RSS (30 s before the end, at the end), when the window is that long.
     last_30s: Option<(f64, f64)>,
 }
 
-/// The sampled RSS 30 s before the last sample and at it, `samples` being (seconds into
-/// the window, MiB) in time order; `None` when they span less than 30 s.
+/// The least-squares line through the samples of the last 30 s, `samples` being (seconds
+/// into the window, MiB) in time order: its values 30 s before the last sample and at it.
+/// `None` when the samples span less than 30 s.
 fn last_30s(samples: &[(f64, f64)]) -> Option<(f64, f64)> {
-    let &(end_s, end) = samples.last()?;
+    let (first_s, _) = *samples.first()?;
+    let (end_s, _) = *samples.last()?;
     let from = end_s - 30.0;
-    // The last sample at or before `from`, and so at least 30 s before the end.
-    let before = samples.iter().rev().find(|s| s.0 <= from + 1e-9)?;
-    Some((before.1, end))
+    if first_s > from + 1e-9 {
+        return None;
+    }
+    let last: Vec<(f64, f64)> = samples
+        .iter()
+        .copied()
+        .filter(|s| s.0 >= from - 1e-9)
+        .collect();
+    let n = last.len() as f64;
+    let mean_t = last.iter().map(|s| s.0).sum::<f64>() / n;
+    let mean_r = last.iter().map(|s| s.1).sum::<f64>() / n;
+    let sxx: f64 = last.iter().map(|s| (s.0 - mean_t).powi(2)).sum();
+    let sxy: f64 = last.iter().map(|s| (s.0 - mean_t) * (s.1 - mean_r)).sum();
+    let slope = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    let at = |t: f64| mean_r + slope * (t - mean_t);
+    Some((at(from), at(end_s)))
 }
 
 /// Waits out the window that started at `start`, sampling this process's RSS (and calling
@@ -625,17 +642,36 @@ async fn measure(
 mod tests {
     use super::last_30s;
 
+    fn close(a: Option<(f64, f64)>, b: (f64, f64)) -> bool {
+        a.is_some_and(|a| (a.0 - b.0).abs() < 1e-9 && (a.1 - b.1).abs() < 1e-9)
+    }
+
     #[test]
-    fn the_last_30_s_run_from_the_sample_30_s_before_the_end() {
-        // Every 0.5 s over 60 s: 500 MiB rising 1 MiB a second.
+    fn the_last_30_s_are_the_line_through_their_samples() {
+        // Every 0.5 s over 60 s: 500 MiB rising 1 MiB a second until 30 s, then flat.
         let samples: Vec<(f64, f64)> = (0..=120)
-            .map(|k| (k as f64 * 0.5, 500.0 + k as f64 * 0.5))
+            .map(|k| {
+                let t = k as f64 * 0.5;
+                (t, 500.0 + t.min(30.0))
+            })
             .collect();
-        assert_eq!(last_30s(&samples), Some((530.0, 560.0)));
-        // A last sample off the half-second grid still looks back a full 30 s.
-        let mut late = samples.clone();
-        late.push((60.2, 561.0));
-        assert_eq!(last_30s(&late), Some((530.0, 561.0)));
+        assert!(
+            close(last_30s(&samples), (530.0, 530.0)),
+            "flat: {:?}",
+            last_30s(&samples)
+        );
+        // Rising 1 MiB a second throughout: 30 MiB over the last 30 s.
+        let rising: Vec<(f64, f64)> = samples.iter().map(|s| (s.0, 500.0 + s.0)).collect();
+        assert!(
+            close(last_30s(&rising), (530.0, 560.0)),
+            "{:?}",
+            last_30s(&rising)
+        );
+        // A step up and down within a second, around a flat line, moves the line little.
+        let mut steps = samples.clone();
+        steps[100].1 += 10.0;
+        let (a, b) = last_30s(&steps).unwrap();
+        assert!((b - a).abs() < 0.5, "{a} -> {b}");
         // Shorter than 30 s: nothing to say.
         assert_eq!(last_30s(&samples[..59]), None);
         assert_eq!(last_30s(&[]), None);
