@@ -6,7 +6,7 @@
 //! (divisions, square roots, the polynomial sine and arctangent), so eight lanes in one
 //! register leave the CPU waiting on latency; two independent halves let it overlap them.
 //! Measured in docs/performance.md ("Session 20"): about a fifth of the time off the
-//! eight-lane step in one register; thirty-two lanes were slower (the registers spill).
+//! eight-lane step in one register; thirty-two lanes were slower than sixteen.
 //!
 //! Only what depends on the width lives here: the lane type's storage and alignment, the
 //! macro that builds a value lane by lane, and the reductions of a mask. Everything else

@@ -4,8 +4,8 @@
 //!
 //! Why two registers a value: one group's step is a long chain of dependent operations,
 //! so four lanes in one register leave the CPU waiting on latency; two independent halves
-//! let it overlap them (docs/performance.md, "Session 20": about a fourth of the four-lane
-//! AVX2 step's time; sixteen lanes, four registers, were slower).
+//! let it overlap them (docs/performance.md, "Session 20": 13–30 % off the four-lane AVX2
+//! step's time; sixteen lanes, four registers, were slower than eight).
 //!
 //! Only what depends on the width lives here: the lane type's storage and alignment, the
 //! macro that builds a value lane by lane, and the reductions of a mask. Everything else
