@@ -58,6 +58,76 @@ macro_rules! vector_copy {
     };
 }
 
+/// Declares, in a width's file, `lanes!`: `lanes!(|i| expr)` builds an `F` from an
+/// expression of the lane index with each lane written out, what the compiler turns into
+/// one vector operation. The width's file names its lane indices; the leading `$` is
+/// passed in so that the inner macro can name its own arguments.
+macro_rules! declare_lanes {
+    ($d:tt $($n:literal)+) => {
+        /// Builds an `F` from an expression of the lane index, each lane written out
+        /// (what the compiler turns into one vector operation).
+        macro_rules! lanes {
+            (|$d i:ident| $d e:expr) => {{
+                F::new([$({
+                    let $d i = $n;
+                    $d e
+                }),+])
+            }};
+        }
+        pub(crate) use lanes;
+    };
+}
+
+/// Declares, in a wider copy's file (`wide8.rs`, `wide16.rs`), the lane code's modules
+/// again from the same source files, with `$width` (`width8.rs`, `width16.rs`) for
+/// `width4.rs`, and the aliases of the shared constant records at that width. Written once
+/// here, so the copies differ only in their width file.
+macro_rules! wider_copy {
+    ($width:literal) => {
+        #[path = $width]
+        mod width;
+
+        #[path = "lane.rs"]
+        pub mod lane;
+
+        #[path = "simd.rs"]
+        pub mod simd;
+
+        #[path = "lane_math.rs"]
+        pub mod lane_math;
+
+        #[path = "shaft.rs"]
+        pub mod shaft;
+
+        #[path = "batch.rs"]
+        pub mod batch;
+
+        #[path = "batch_step.rs"]
+        pub mod batch_step;
+
+        #[path = "group.rs"]
+        pub(crate) mod group;
+
+        pub use super::cpu;
+
+        /// The shared constant records and their lane forms at this width.
+        pub mod consts {
+            pub use crate::lanes::consts::{
+                flag, FourierConsts, GearConsts, HydroConsts, LaneVec, ModelConsts, PaperConsts,
+                PropConsts, StandardConsts, WindConsts, FOURIER_TERMS,
+            };
+
+            use super::lane::F;
+            pub type GearLanes = crate::lanes::consts::GearLanes<F>;
+            pub type PaperLanes = crate::lanes::consts::PaperLanes<F>;
+            pub type StandardLanes = crate::lanes::consts::StandardLanes<F>;
+            pub type WindLanes = crate::lanes::consts::WindLanes<F>;
+            pub type PropLanes = crate::lanes::consts::PropLanes<F>;
+            pub type FourierLanes = crate::lanes::consts::FourierLanes<F>;
+        }
+    };
+}
+
 pub mod batch;
 pub mod batch_step;
 pub mod consts;

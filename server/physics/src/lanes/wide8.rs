@@ -9,47 +9,8 @@
 //! same generic types at the other width ([`consts`]). What the fleet does not call at
 //! this width (the single-ship step's helpers) is compiled but unused here.
 #![allow(dead_code)]
-// Each file below is also a module of `crate::lanes`: loading it twice is the point.
+// Each file `wider_copy!` names is also a module of `crate::lanes`: loading it again is
+// the point.
 #![allow(clippy::duplicate_mod)]
 
-#[path = "width8.rs"]
-mod width;
-
-#[path = "lane.rs"]
-pub mod lane;
-
-#[path = "simd.rs"]
-pub mod simd;
-
-#[path = "lane_math.rs"]
-pub mod lane_math;
-
-#[path = "shaft.rs"]
-pub mod shaft;
-
-#[path = "batch.rs"]
-pub mod batch;
-
-#[path = "batch_step.rs"]
-pub mod batch_step;
-
-#[path = "group.rs"]
-pub(crate) mod group;
-
-pub use super::cpu;
-
-/// The shared constant records and their lane forms at eight lanes.
-pub mod consts {
-    pub use crate::lanes::consts::{
-        flag, FourierConsts, GearConsts, HydroConsts, LaneVec, ModelConsts, PaperConsts,
-        PropConsts, StandardConsts, WindConsts, FOURIER_TERMS,
-    };
-
-    use super::lane::F;
-    pub type GearLanes = crate::lanes::consts::GearLanes<F>;
-    pub type PaperLanes = crate::lanes::consts::PaperLanes<F>;
-    pub type StandardLanes = crate::lanes::consts::StandardLanes<F>;
-    pub type WindLanes = crate::lanes::consts::WindLanes<F>;
-    pub type PropLanes = crate::lanes::consts::PropLanes<F>;
-    pub type FourierLanes = crate::lanes::consts::FourierLanes<F>;
-}
+wider_copy!("width8.rs");

@@ -14,31 +14,8 @@ pub const LANES: usize = 4;
 #[repr(C, align(32))]
 pub struct F(pub(super) [f64; LANES]);
 
-/// Builds an `F` from an expression of the lane index, each lane written out (what the
-/// compiler turns into one vector operation).
-macro_rules! lanes {
-    (|$i:ident| $e:expr) => {{
-        F::new([
-            {
-                let $i = 0;
-                $e
-            },
-            {
-                let $i = 1;
-                $e
-            },
-            {
-                let $i = 2;
-                $e
-            },
-            {
-                let $i = 3;
-                $e
-            },
-        ])
-    }};
-}
-pub(crate) use lanes;
+// `lanes!` (the macro is in `lanes/mod.rs`).
+declare_lanes!($ 0 1 2 3);
 
 /// A model's constants in this width's lanes, made once with the model.
 #[inline]
