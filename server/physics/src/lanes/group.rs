@@ -32,29 +32,24 @@ pub(crate) fn step_chunk(
     let skipped = |i: usize| skip.get(offset + i).copied().unwrap_or(false);
     let paper = |m: &ShipModel| matches!(m.consts().hydro, HydroConsts::Paper(_));
     for family_is_paper in [true, false] {
-        let mut group = [0usize; LANES];
-        let mut len = 0;
-        for i in 0..states.len() {
-            if frozen[i] || skipped(i) || paper(&models[i]) != family_is_paper {
-                continue;
+        // The family's ships in index order, LANES at a time; a last, partial group is
+        // padded with copies of its first ship, a valid state.
+        let mut next = 0;
+        loop {
+            let mut group = [0usize; LANES];
+            let mut len = 0;
+            while len < LANES && next < states.len() {
+                let i = next;
+                next += 1;
+                if frozen[i] || skipped(i) || paper(&models[i]) != family_is_paper {
+                    continue;
+                }
+                group[len] = i;
+                len += 1;
             }
-            group[len] = i;
-            len += 1;
-            if len == LANES {
-                let g = Group {
-                    models,
-                    controls,
-                    external,
-                    offset,
-                    idx: group,
-                    len,
-                };
-                g.step(states, frozen, env, dt, steps, offset, newly_frozen);
-                len = 0;
+            if len == 0 {
+                break;
             }
-        }
-        if len > 0 {
-            // Padding: copies of the group's first ship, a valid state.
             let g0 = group[0];
             for slot in &mut group[len..] {
                 *slot = g0;
