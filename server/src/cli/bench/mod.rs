@@ -14,6 +14,7 @@ pub mod latency;
 pub mod measure;
 pub mod physics;
 mod profile;
+mod rss;
 pub mod server;
 pub mod startup;
 mod sub_process;
