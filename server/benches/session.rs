@@ -63,7 +63,8 @@ fn ticks(c: &mut Criterion) {
                     let frame = black_box(s.advance(0, false));
                     timed += start.elapsed();
                     // As the tick loop does: the next frame reuses these states.
-                    s.recycle(frame.states);
+                    let names = s.names_generation();
+                    s.recycle(frame.states, names);
                     age += 1;
                 }
                 timed

@@ -12,9 +12,13 @@
 //!
 //! What a figure means: the wall time between the stage's start and end. On a thread that
 //! does nothing else meanwhile (the tick loop, the recorder thread) that is its CPU time,
-//! plus any time the kernel gave its core to another thread; the Zenoh publisher is a task
-//! of the runtime, and its figure also holds the time it waited at its own `await`s. So on
-//! a busy machine every figure is an upper bound. A sink that finds the states' JSON
+//! plus any time the kernel gave its core to another thread. The Zenoh publisher is a task
+//! of the runtime: its figure is the time spent inside its polls ([`polled`]), not the
+//! time it waited between them at its `await`s (a put that waits for a full queue, up to
+//! `[zenoh] wait_before_drop_ms`). Until session 21 it was the wall time from the frame's
+//! start to its end, waits included, which read 2.2 µs a ship-tick at 20 000 ships where
+//! the runtime's threads used 0.4 in all, and left `other` negative. So on a busy machine
+//! every figure is an upper bound. A sink that finds the states' JSON
 //! already being made by the other waits for it, and that wait is counted in its own
 //! stage. The stages do not add up to the process's CPU: the HTTP and Zenoh runtimes'
 //! other work, the subscriber's delivery, presence and the allocator's returns are not in
@@ -75,6 +79,22 @@ pub fn time<R>(stage: Stage, work: impl FnOnce() -> R) -> R {
     result
 }
 
+/// Awaits `work`, and returns with its output the time spent inside its polls: the CPU
+/// an async stage used on whichever threads polled it, without the time it waited to be
+/// woken.
+pub async fn polled<R>(work: impl std::future::Future<Output = R>) -> (R, Duration) {
+    let mut work = std::pin::pin!(work);
+    let mut inside = Duration::ZERO;
+    let output = std::future::poll_fn(|cx| {
+        let start = Instant::now();
+        let poll = work.as_mut().poll(cx);
+        inside += start.elapsed();
+        poll
+    })
+    .await;
+    (output, inside)
+}
+
 /// Every stage's time so far, in nanoseconds, in [`Stage::ALL`]'s order.
 pub fn busy_ns() -> [u64; Stage::ALL.len()] {
     std::array::from_fn(|k| BUSY_NS[k].load(Ordering::Relaxed))
@@ -83,6 +103,23 @@ pub fn busy_ns() -> [u64; Stage::ALL.len()] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[tokio::test]
+    async fn a_polled_stage_counts_its_work_and_not_its_waits() {
+        // Work inside the poll counts...
+        let ((), busy) = polled(async { std::thread::sleep(Duration::from_millis(20)) }).await;
+        assert!(busy >= Duration::from_millis(20), "{busy:?}");
+        // ...a wait between polls does not (two polls of a few microseconds).
+        let start = Instant::now();
+        let (out, waiting) = polled(async {
+            tokio::time::sleep(Duration::from_millis(300)).await;
+            5
+        })
+        .await;
+        assert_eq!(out, 5);
+        assert!(start.elapsed() >= Duration::from_millis(300));
+        assert!(waiting < Duration::from_millis(150), "{waiting:?}");
+    }
 
     #[test]
     fn a_timed_stage_adds_at_least_its_time_to_its_own_counter_only() {

@@ -53,17 +53,27 @@ pub fn ship_state(
 /// [`ship_state`] written over `slot`, a state of an earlier frame: the id and the model
 /// are copied into its strings (not at all when they are the same, as they are for a
 /// fleet remade every tick in the same order), so that a frame of 20 000 ships costs no
-/// allocation and no free a ship (`docs/performance.md`, session 17).
+/// allocation and no free a ship (`docs/performance.md`, session 17). `names_in_place`:
+/// the slot is known to hold this ship's id and model already (a frame of the same
+/// ships in the same order), and they are kept without being compared.
 pub fn ship_state_into(
     stamp: Stamp<'_>,
     s: &physics::ShipState,
     orders: &Orders,
     env: &Environment,
     plane: &SessionPlane,
+    names_in_place: bool,
     slot: &mut ShipState,
 ) {
-    let id = refill(std::mem::take(&mut slot.id), stamp.id);
-    let model = refill(std::mem::take(&mut slot.model), stamp.model);
+    let (mut id, mut model) = (
+        std::mem::take(&mut slot.id),
+        std::mem::take(&mut slot.model),
+    );
+    if !names_in_place {
+        id = refill(id, stamp.id);
+        model = refill(model, stamp.model);
+    }
+    debug_assert!(id == stamp.id && model == stamp.model, "names in place");
     *slot = with_names(stamp, s, orders, env, plane, id, model);
 }
 

@@ -102,14 +102,15 @@ impl Publishing {
                         // Frames already waiting: the states come first, and presence
                         // gets one ship this frame (it still comes online).
                         self.behind = !frames.is_empty();
-                        let start = std::time::Instant::now();
                         let serialised = frame.serialise_spent();
-                        self.publish(&frame).await;
+                        let ((), polled) = crate::stages::polled(self.publish(&frame)).await;
                         // The states' JSON it made is the serialise stage's (another
                         // sink's meanwhile is taken out too: a profiling figure).
                         let made = frame.serialise_spent().saturating_sub(serialised);
-                        let spent = start.elapsed().saturating_sub(made);
-                        crate::stages::add(crate::stages::Stage::Zenoh, spent);
+                        crate::stages::add(
+                            crate::stages::Stage::Zenoh,
+                            polled.saturating_sub(made),
+                        );
                     }
                     None => break,
                 },

@@ -381,6 +381,8 @@ impl Roster {
     /// Written over `out`, the states of a frame no sink holds any more (or empty): its
     /// allocation and its ships' strings are used again, where a fresh vector cost a
     /// 5 MB allocation (page faults on every tick) and two strings a ship at 20 000 ships.
+    /// With `names_in_place`, `out` was written in this roster generation (the same ships
+    /// in the same order), and its ids and models are kept as they are.
     pub fn states_into(
         &mut self,
         (tick, sim_time_s, wall_time_unix_ms): (u64, f64, u64),
@@ -388,7 +390,7 @@ impl Roster {
         plane: &SessionPlane,
         autopilot: impl Fn(&str) -> Option<AutopilotStatus>,
         aground: impl Fn(&str) -> bool,
-        out: &mut Vec<ShipState>,
+        (out, names_in_place): (&mut Vec<ShipState>, bool),
     ) {
         if self.order_generation != Some(self.generation) {
             self.order.clear();
@@ -420,7 +422,15 @@ impl Roster {
             };
             let wire = match out.get_mut(k) {
                 Some(slot) => {
-                    ship_state_into(stamp, state, &ship.orders, &env, plane, slot);
+                    ship_state_into(
+                        stamp,
+                        state,
+                        &ship.orders,
+                        &env,
+                        plane,
+                        names_in_place,
+                        slot,
+                    );
                     slot
                 }
                 None => {

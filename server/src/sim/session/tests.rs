@@ -560,20 +560,21 @@ fn recycled_frames_are_the_frames_made_afresh() {
         _ => {}
     };
     let (mut fresh, mut recycled) = (session(), session());
-    let mut spare: Vec<Vec<ShipState>> = Vec::new();
+    let mut spare: Vec<(Vec<ShipState>, u64)> = Vec::new();
     for tick in 0..14 {
         script(&mut fresh, tick);
         script(&mut recycled, tick);
         let want = fresh.advance(tick, false);
-        if let Some(states) = spare.pop() {
-            recycled.recycle(states);
+        if let Some((states, names)) = spare.pop() {
+            recycled.recycle(states, names);
         }
         let got = recycled.advance(tick, false);
+        let names = recycled.names_generation();
         let bits = |f: &TickFrame| serde_json::to_string(&f.states).unwrap();
         assert_eq!(bits(&got), bits(&want), "tick {tick}");
         assert_eq!(got.states, want.states, "tick {tick}");
         // Two frames in flight, as with a sink one frame behind.
-        spare.insert(0, got.states);
+        spare.insert(0, (got.states, names));
     }
     let last = recycled.advance(99, false);
     assert_eq!(

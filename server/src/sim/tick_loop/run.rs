@@ -51,7 +51,7 @@ impl TickLoop {
         let _running = RunningFlag(self.stats.clone());
         let first = self.latest.borrow().clone();
         self.offer(&first);
-        self.recycler.hold(&first);
+        self.recycler.hold(&first, self.session.names_generation());
         // Deadlines are offsets from an anchor (a tick and the instant it is due), re-set
         // whenever the instructor pauses, resumes or rescales the clock.
         let mut period = self.session.clock().period();
@@ -104,8 +104,8 @@ impl TickLoop {
                 }
             }
             let last = self.stop.load(Ordering::Acquire);
-            if let Some(states) = self.recycler.reclaim() {
-                self.session.recycle(states);
+            if let Some((states, names)) = self.recycler.reclaim() {
+                self.session.recycle(states, names);
             }
             let frame = Arc::new(self.session.advance(unix_ms_now(), last));
             self.stats.tick.store(frame.tick, Ordering::Relaxed);
@@ -116,7 +116,7 @@ impl TickLoop {
             self.publish_anchor(anchor, period);
             self.latest.send_replace(frame.clone());
             self.offer(&frame);
-            self.recycler.hold(&frame);
+            self.recycler.hold(&frame, self.session.names_generation());
             let busy = u64::try_from(now.elapsed().as_nanos()).unwrap_or(u64::MAX);
             self.stats.busy_ns.fetch_add(busy, Ordering::Relaxed);
             if last {
