@@ -71,12 +71,13 @@ fn main() {
         for _ in 0..steps {
             for g in (0..ships).step_by(4) {
                 let idx: [usize; 4] = std::array::from_fn(|j| (g + j).min(ships - 1));
-                let mut s = StateLanes::gather(idx.map(|i| &fleet.states[i]));
+                let s = StateLanes::gather(idx.map(|i| &fleet.states[i]));
+                let mut phases = idx.map(|i| fleet.states[i].engine);
                 let c = ControlLanes::gather(idx.map(|i| &fleet.controls[i]));
                 // The engine's phase, for a model with one (docs/engine.md).
                 let e = EngineLanes::prepare(
                     [model.spec.engine.as_ref(); 4],
-                    &mut s.engine,
+                    &mut phases,
                     *c.rps_order.as_array(),
                     *s.rps.as_array(),
                     DEFAULT_DT_S,
@@ -84,7 +85,7 @@ fn main() {
                 let (next, _) =
                     rk4_lanes_portable(model.lanes(), &s, &c, &env_l, e.as_ref(), DEFAULT_DT_S);
                 for (j, &i) in idx.iter().enumerate() {
-                    fleet.states[i] = next.lane(j);
+                    fleet.states[i] = next.lane(j, phases[j]);
                 }
             }
         }

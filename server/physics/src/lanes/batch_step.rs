@@ -28,9 +28,6 @@ pub struct StateLanes {
     pub r: F,
     pub rudder: F,
     pub rps: F,
-    /// Each lane's engine phase (see [`crate::ShipState::engine`]), advanced by
-    /// [`EngineLanes::prepare`] before a step and carried through it unchanged.
-    pub engine: [Option<EngineState>; LANES],
 }
 
 impl StateLanes {
@@ -40,12 +37,13 @@ impl StateLanes {
 
     /// Lane `i` from `states[idx[i]]`. Each field written out lane by lane (`lanes!`):
     /// mapping a function pointer over the lanes was left sixteen calls a field.
+    ///
+    /// The engine's phase (discrete, [`crate::ShipState::engine`]) is not in the lanes:
+    /// [`EngineLanes::prepare`] advances it before a step, which carries it unchanged, and
+    /// copying sixteen of them through every step's result was a twentieth of a group's
+    /// time outside the step (perf, docs/performance.md session 21).
     #[inline]
     pub fn gather_at(states: &[crate::ShipState], idx: &[usize; LANES]) -> Self {
-        let mut engine = [None; LANES];
-        for i in 0..LANES {
-            engine[i] = states[idx[i]].engine;
-        }
         StateLanes {
             x: lanes!(|i| states[idx[i]].x_m),
             y: lanes!(|i| states[idx[i]].y_m),
@@ -55,12 +53,11 @@ impl StateLanes {
             r: lanes!(|i| states[idx[i]].r_radps),
             rudder: lanes!(|i| states[idx[i]].rudder_rad),
             rps: lanes!(|i| states[idx[i]].rps),
-            engine,
         }
     }
 
-    /// Lane `i` as a ship state.
-    pub fn lane(&self, i: usize) -> crate::ShipState {
+    /// Lane `i` as a ship state, with its engine's phase `engine`.
+    pub fn lane(&self, i: usize, engine: Option<EngineState>) -> crate::ShipState {
         crate::ShipState {
             x_m: self.x.as_array()[i],
             y_m: self.y.as_array()[i],
@@ -70,7 +67,7 @@ impl StateLanes {
             r_radps: self.r.as_array()[i],
             rudder_rad: self.rudder.as_array()[i],
             rps: self.rps.as_array()[i],
-            engine: self.engine[i],
+            engine,
         }
     }
 
@@ -85,16 +82,6 @@ impl StateLanes {
             r: sel(mask, a.r, b.r),
             rudder: sel(mask, a.rudder, b.rudder),
             rps: sel(mask, a.rps, b.rps),
-            engine: {
-                let m = mask.to_bitmask();
-                let mut e = b.engine;
-                for (i, e) in e.iter_mut().enumerate() {
-                    if m & (1 << i) != 0 {
-                        *e = a.engine[i];
-                    }
-                }
-                e
-            },
         }
     }
 }
@@ -288,7 +275,6 @@ pub(super) fn rk4_body(
         r: y[5],
         rudder: delta_1,
         rps: n_1,
-        engine: s.engine,
     };
     let finite = all_finite(&[y[0], y[1], y[2], y[3], y[4], y[5], delta_1, n_1]);
     (next, finite)
@@ -426,11 +412,11 @@ mod tests {
                         c.rps_order = F::new(o);
                     }
                     let s = StateLanes::gather(std::array::from_fn(|i| &states[i]));
-                    let mut s = s;
+                    let mut phases = states.map(|s| s.engine);
                     let specs = m.map(|m| m.spec.engine.as_ref());
                     let orders = *c.rps_order.as_array();
                     let rps = *s.rps.as_array();
-                    let e = EngineLanes::prepare(specs, &mut s.engine, orders, rps, DEFAULT_DT_S);
+                    let e = EngineLanes::prepare(specs, &mut phases, orders, rps, DEFAULT_DT_S);
                     let (a, fa) = rk4_lanes(&lanes, &s, &c, &env, e.as_ref(), DEFAULT_DT_S);
                     let (b, fb) =
                         rk4_lanes_portable(&lanes, &s, &c, &env, e.as_ref(), DEFAULT_DT_S);
@@ -444,7 +430,7 @@ mod tests {
                         );
                     }
                     for (i, state) in states.iter_mut().enumerate() {
-                        let (p, q) = (a.lane(i), b.lane(i));
+                        let (p, q) = (a.lane(i, phases[i]), b.lane(i, phases[i]));
                         let bits = |s: &ShipState| {
                             [
                                 s.x_m,

@@ -107,6 +107,11 @@ impl Group<'_> {
         }
         let orders = *controls.rps_order.as_array();
         let mut s = StateLanes::gather_at(states, &idx);
+        // Each lane's engine phase, advanced before every step (see `gather_at`).
+        let mut phases = [None; LANES];
+        for (p, &i) in phases.iter_mut().zip(&idx) {
+            *p = states[i].engine;
+        }
         let external =
             (!self.external.is_empty()).then(|| idx.map(|i| self.external[self.offset + i]));
         let with_external = |e: EnvLanes| match &external {
@@ -123,13 +128,14 @@ impl Group<'_> {
             let env_k = match &uniform {
                 Some(e) => *e,
                 None => {
-                    let e: [Environment; LANES] = std::array::from_fn(|j| env.at(k, &s.lane(j)));
+                    let e: [Environment; LANES] =
+                        std::array::from_fn(|j| env.at(k, &s.lane(j, phases[j])));
                     with_external(EnvLanes::gather(std::array::from_fn(|j| &e[j])))
                 }
             };
             // The engine's phase moves once per step, before it (docs/engine.md §2).
             let rps = *s.rps.as_array();
-            let engine = EngineLanes::prepare(engines, &mut s.engine, orders, rps, dt);
+            let engine = EngineLanes::prepare(engines, &mut phases, orders, rps, dt);
             let (next, finite) = rk4_lanes(model, &s, &controls, &env_k, engine.as_ref(), dt);
             let keep = alive & finite;
             let failed = (alive & !finite).to_bitmask();
@@ -154,7 +160,7 @@ impl Group<'_> {
             }
         }
         for j in 0..self.len {
-            states[idx[j]] = s.lane(j);
+            states[idx[j]] = s.lane(j, phases[j]);
         }
     }
 }

@@ -41,11 +41,12 @@ pub fn rk4_step_with(
     external: &ExternalForce,
     dt: f64,
 ) -> Result<ShipState, StepError> {
-    let mut lanes = StateLanes::gather([state; 4]);
+    let lanes = StateLanes::gather([state; 4]);
+    let mut phases = [state.engine; 4];
     // The engine's phase moves once, before the step (docs/engine.md §2).
     let engine = EngineLanes::prepare(
         [model.spec.engine.as_ref(); 4],
-        &mut lanes.engine,
+        &mut phases,
         [controls.rps_order; 4],
         [state.rps; 4],
         dt,
@@ -59,7 +60,7 @@ pub fn rk4_step_with(
         dt,
     );
     if finite.to_bitmask() & 1 == 1 {
-        Ok(next.lane(0))
+        Ok(next.lane(0, phases[0]))
     } else {
         Err(StepError)
     }

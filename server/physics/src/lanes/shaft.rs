@@ -136,18 +136,66 @@ impl EngineLanes {
         if specs.iter().all(Option::is_none) {
             return None;
         }
+        // Whether every lane runs ahead on one engine at its full torque limit: then every
+        // lane's constants are that engine's but the set point, splatted (the same values
+        // as lane by lane, without folding and transposing sixteen lanes; most of this
+        // function's time at 10 000 ships, perf, docs/performance.md session 21).
+        let first = specs[0];
+        let mut steady = true;
+        for i in 0..LANES {
+            match specs[i] {
+                Some(spec) => {
+                    let st = states[i].get_or_insert_with(|| EngineState::running(rps[i]));
+                    st.update(spec, orders[i], rps[i], dt);
+                    steady &= first.is_some_and(|f| std::ptr::eq(f, spec))
+                        && st.phase == Phase::Running(Dir::Ahead)
+                        && torque_limit_fraction(spec, st) == 1.0;
+                }
+                None => steady = false,
+            }
+        }
+        Some(match (steady, first, &states[0]) {
+            (true, Some(spec), Some(st)) => Self::steady(spec, st, orders),
+            _ => Self::folded(specs, states, orders),
+        })
+    }
+
+    /// Every lane running ahead on `spec` at its full torque limit, in phase `state`: the
+    /// engine's constants splatted, and each lane's set point.
+    fn steady(spec: &EngineSpec, state: &EngineState, orders: [f64; LANES]) -> EngineLanes {
+        let l = LaneEngine::of(spec, state, orders[0]);
+        EngineLanes {
+            on: F::ZERO.simd_eq(F::ZERO),
+            set: lanes!(|i| spec.set_point(orders[i])),
+            governed: F::ZERO.simd_eq(F::ZERO),
+            governor_time_constant_s: splat(l.governor_time_constant_s),
+            load_up_from: splat(l.load_up_from),
+            load_up_rps_per_s: splat(l.load_up_rps_per_s),
+            torque_lo: splat(l.torque_lo),
+            torque_hi: splat(l.torque_hi),
+            torque_fixed: splat(l.torque_fixed),
+            friction_nm: splat(l.friction_nm),
+            mcr_rps: splat(l.mcr_rps),
+            two_pi_inertia: splat(l.two_pi_inertia),
+        }
+    }
+
+    /// Each lane's constants folded from its own engine and phase.
+    fn folded(
+        specs: [Option<&EngineSpec>; LANES],
+        states: &[Option<EngineState>; LANES],
+        orders: [f64; LANES],
+    ) -> EngineLanes {
         let mut lanes = [LaneEngine::OFF; LANES];
         for i in 0..LANES {
-            if let Some(spec) = specs[i] {
-                let st = states[i].get_or_insert_with(|| EngineState::running(rps[i]));
-                st.update(spec, orders[i], rps[i], dt);
+            if let (Some(spec), Some(st)) = (specs[i], &states[i]) {
                 lanes[i] = LaneEngine::of(spec, st, orders[i]);
             }
         }
         // Each field written out lane by lane (`lanes!`): mapping a function pointer
         // over the lanes was left a call a lane.
         let mask = |f: F| f.simd_ne(F::ZERO);
-        Some(EngineLanes {
+        EngineLanes {
             on: mask(lanes!(|i| lanes[i].on as u8 as f64)),
             set: lanes!(|i| lanes[i].set),
             governed: mask(lanes!(|i| lanes[i].governed as u8 as f64)),
@@ -160,7 +208,7 @@ impl EngineLanes {
             friction_nm: lanes!(|i| lanes[i].friction_nm),
             mcr_rps: lanes!(|i| lanes[i].mcr_rps),
             two_pi_inertia: lanes!(|i| lanes[i].two_pi_inertia),
-        })
+        }
     }
 
     /// ṅ, rps/s, for revolutions `n` and the propeller's torque `q_prop`
@@ -267,6 +315,98 @@ impl LaneEngine {
             },
             mcr_rps: spec.mcr_rps,
             two_pi_inertia: 2.0 * PI * spec.shaft_inertia_kgm2,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{ShipModel, ShipSpec};
+
+    fn bits(e: &EngineLanes) -> Vec<[u64; LANES]> {
+        [
+            e.on,
+            e.set,
+            e.governed,
+            e.governor_time_constant_s,
+            e.load_up_from,
+            e.load_up_rps_per_s,
+            e.torque_lo,
+            e.torque_hi,
+            e.torque_fixed,
+            e.friction_nm,
+            e.mcr_rps,
+            e.two_pi_inertia,
+        ]
+        .iter()
+        .map(|f| f.to_bits())
+        .collect()
+    }
+
+    /// The splatted constants of a group running ahead on one engine are the lane-by-lane
+    /// fold's, bit for bit; a group that is not steady (a lane loading up after a start on
+    /// air, a lane astern, a lane without an engine) takes the fold.
+    #[test]
+    fn a_steady_group_splats_what_the_fold_gives() {
+        let spec: ShipSpec =
+            toml::from_str(include_str!("../../../../config/ships/kvlcc2.toml")).unwrap();
+        let model = ShipModel::new(spec).unwrap();
+        let engine = model.spec.engine.as_ref().expect("kvlcc2 has an engine");
+        let orders: [f64; LANES] = std::array::from_fn(|i| 0.3 + 0.2 * i as f64);
+        let rps = orders;
+        let specs = [Some(engine); LANES];
+        let mut states = [None; LANES];
+        let prepared = EngineLanes::prepare(specs, &mut states, orders, rps, 0.1).unwrap();
+        let st = states[0].unwrap();
+        assert_eq!(st.phase, Phase::Running(Dir::Ahead));
+        assert!(states.iter().all(|s| *s == Some(st)));
+        let folded = EngineLanes::folded(specs, &states, orders);
+        assert_eq!(bits(&prepared), bits(&folded));
+        assert_eq!(
+            bits(&EngineLanes::steady(engine, &st, orders)),
+            bits(&folded)
+        );
+
+        // Not steady: each lane's own constants.
+        let mut loading = states;
+        loading[1] = Some(EngineState {
+            started_on_air: true,
+            phase_s: 0.0,
+            ..st
+        });
+        let mut astern = states;
+        astern[2] = Some(EngineState::running(-1.0));
+        let mut astern_orders = orders;
+        astern_orders[2] = -0.5;
+        let mut none = specs;
+        none[3] = None;
+        for (specs, mut states, orders) in [
+            (specs, loading, orders),
+            (specs, astern, astern_orders),
+            (none, states, orders),
+        ] {
+            if specs[3].is_none() {
+                states[3] = None;
+            }
+            // The phases as prepare advances them, one lane at a time.
+            let mut fold_states = states;
+            let prepared = EngineLanes::prepare(specs, &mut states, orders, rps, 0.1).unwrap();
+            for (i, s) in fold_states.iter_mut().enumerate() {
+                if let (Some(s), Some(spec)) = (s.as_mut(), specs[i]) {
+                    s.update(spec, orders[i], rps[i], 0.1);
+                }
+            }
+            assert_eq!(fold_states, states);
+            assert_eq!(
+                bits(&prepared),
+                bits(&EngineLanes::folded(specs, &states, orders))
+            );
+            assert_ne!(
+                bits(&prepared),
+                bits(&EngineLanes::steady(engine, &st, orders)),
+                "a group that is not steady has constants of its own"
+            );
         }
     }
 }
