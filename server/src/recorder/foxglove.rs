@@ -135,6 +135,41 @@ pub struct GeoJson<'a> {
     pub geojson: &'a str,
 }
 
+/// Appends to `out` the `foxglove.GeoJSON` message of `collection`, the bytes
+/// `serde_json` writes for [`GeoJson`] of its text, in one pass: the collection is written
+/// straight into the string, escaped as it goes. Why: written first and then escaped as a
+/// string, a 19 000-ship collection was two passes over ~2 MB each second, ~1.4 % of the
+/// server's CPU at 20 000 ships (perf, docs/performance.md session 21).
+pub fn geojson_message(out: &mut Vec<u8>, collection: &impl Serialize) -> serde_json::Result<()> {
+    out.extend_from_slice(br#"{"geojson":""#);
+    serde_json::to_writer(StringEscaped(&mut *out), collection)?;
+    out.extend_from_slice(br#""}"#);
+    Ok(())
+}
+
+/// Writes JSON text into a JSON string. `serde_json` never writes a control character
+/// raw (it escapes those inside strings, and has none outside them), so a quote and a
+/// backslash are all that a string of its output needs escaped, as `serde_json` escapes
+/// them.
+struct StringEscaped<'a>(&'a mut Vec<u8>);
+
+impl std::io::Write for StringEscaped<'_> {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        let mut rest = bytes;
+        while let Some(k) = rest.iter().position(|&b| b == b'"' || b == b'\\') {
+            self.0.extend_from_slice(&rest[..k]);
+            self.0.extend_from_slice(&[b'\\', rest[k]]);
+            rest = &rest[k + 1..];
+        }
+        self.0.extend_from_slice(rest);
+        Ok(bytes.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
@@ -192,5 +227,37 @@ pub(crate) mod tests {
         assert_eq!(v["features"].as_array().unwrap().len(), 1);
         assert_eq!(v["features"][0]["geometry"]["coordinates"][0], 4.0);
         assert_eq!(v["features"][0]["properties"]["name"], "b");
+    }
+
+    #[test]
+    fn the_geojson_message_is_the_escaped_collection_in_one_pass() {
+        let ids = [
+            "plain",
+            "quote\"d",
+            "back\\slash",
+            "new\nline\ttab",
+            "Kōbe-丸",
+            "\u{7f}",
+        ];
+        let states: Vec<ShipState> = ids
+            .iter()
+            .enumerate()
+            .map(|(k, id)| state(id, 35.0 + k as f64 * 1e-3, -139.5))
+            .collect();
+        let indices: Vec<usize> = (0..states.len()).collect();
+        let collection = FeatureCollection {
+            states: &states,
+            indices: &indices,
+        };
+        let text = serde_json::to_string(&collection).unwrap();
+        let two_passes = serde_json::to_vec(&GeoJson { geojson: &text }).unwrap();
+        let mut one_pass = b"kept".to_vec();
+        geojson_message(&mut one_pass, &collection).unwrap();
+        assert_eq!(&one_pass[..4], b"kept", "appended");
+        assert_eq!(one_pass[4..], two_passes[..]);
+        let v: Value = serde_json::from_slice(&one_pass[4..]).unwrap();
+        let inner: Value = serde_json::from_str(v["geojson"].as_str().unwrap()).unwrap();
+        assert_eq!(inner["features"][1]["properties"]["name"], "quote\"d");
+        assert_eq!(inner["features"][3]["properties"]["name"], "new\nline\ttab");
     }
 }

@@ -176,15 +176,20 @@ impl Layout {
         Ok(route)
     }
 
-    /// [`Self::route`] of ship `id`, the `index`th state of its frame.
+    /// [`Self::route`] of ship `id`, the `index`th state of its frame. `same_names`: the
+    /// frame holds the same ships in the same order as the last one routed in full
+    /// ([`TickFrame::same_names`](crate::sim::frame::TickFrame::same_names)), so the route
+    /// kept for the index is the ship's without its id being compared.
     pub fn route_at<W: Write + Seek>(
         &mut self,
         writer: &mut Writer<W>,
         index: usize,
         id: &str,
+        same_names: bool,
     ) -> McapResult<Route> {
         if let Some((cached, route)) = self.by_index.get(index) {
-            if cached == id {
+            if same_names || cached == id {
+                debug_assert_eq!(cached, id, "same names, same ship at each index");
                 return Ok(*route);
             }
         }
@@ -353,22 +358,24 @@ mod tests {
     }
 
     /// The routes by index are the routes by id, whatever the frame's order does: the
-    /// same order, ships removed, added, shuffled.
+    /// same order (told it is the same names, or not told), ships removed, added,
+    /// shuffled.
     #[test]
     fn routes_by_index_follow_the_ids() {
         let mut writer = Writer::new(Cursor::new(Vec::new())).unwrap();
         let schemas = SchemaIds::add(&mut writer, true).unwrap();
         let mut layout = Layout::new(schemas, 2);
-        let frames: [&[&str]; 5] = [
-            &["a", "b", "c"],
-            &["a", "b", "c"],
-            &["b", "c"],
-            &["c", "d", "a", "b"],
-            &["a"],
+        let frames: [(&[&str], bool); 6] = [
+            (&["a", "b", "c"], false),
+            (&["a", "b", "c"], true),
+            (&["a", "b", "c"], false),
+            (&["b", "c"], false),
+            (&["c", "d", "a", "b"], false),
+            (&["a"], false),
         ];
-        for ids in frames {
+        for (ids, same_names) in frames {
             for (i, id) in ids.iter().enumerate() {
-                let by_index = layout.route_at(&mut writer, i, id).unwrap();
+                let by_index = layout.route_at(&mut writer, i, id, same_names).unwrap();
                 assert_eq!(Some(by_index), layout.known_route(id), "{id} at {i}");
             }
         }

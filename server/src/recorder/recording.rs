@@ -27,7 +27,7 @@ use std::collections::HashSet;
 
 use super::file::FileIdentity;
 use super::fleet_state::fleet_state_json;
-use super::foxglove::{FeatureCollection, GeoJson, LocationFix};
+use super::foxglove::{geojson_message, FeatureCollection, GeoJson, LocationFix};
 use super::layout::{topics, Layout, Route, SchemaIds};
 use super::log::Log;
 use super::scenario::Scenario;
@@ -63,8 +63,11 @@ pub struct Recording {
     frames: u64,
     bytes: u64,
     buf: Vec<u8>,
-    /// The GeoJSON text of the fleet, reused from tick to tick.
+    /// The fleet's `foxglove.GeoJSON` message, reused from tick to tick.
     geojson: Vec<u8>,
+    /// The names of the last frame whose every state was routed
+    /// ([`TickFrame::names`]): the routes the layout keeps by index are theirs.
+    routed_names: Option<crate::sim::frame::Names>,
     fleet_indices: Vec<usize>,
     /// The frame's ships with channels of their own, by index: the ships of `/tf` and
     /// `/scene`.
@@ -175,6 +178,7 @@ impl Recording {
             bytes: 0,
             buf: Vec::with_capacity(1024),
             geojson: Vec::new(),
+            routed_names: None,
             fleet_indices: Vec::new(),
             own_indices: Vec::new(),
             fleet_geojson_s: None,
@@ -248,8 +252,14 @@ impl Recording {
     pub fn write_frame(&mut self, frame: &TickFrame) -> anyhow::Result<()> {
         self.fleet_indices.clear();
         self.own_indices.clear();
+        // Unknown until every state is routed: a frame that fails halfway leaves the
+        // routes kept by index mixed.
+        let same_names = frame.same_names(self.routed_names.take());
         for (index, state) in frame.states.iter().enumerate() {
-            match self.layout.route_at(&mut self.writer, index, &state.id)? {
+            match self
+                .layout
+                .route_at(&mut self.writer, index, &state.id, same_names)?
+            {
                 Route::Own(channels) => {
                     self.own_indices.push(index);
                     let log_time = self.log_time(state.sim_time_s);
@@ -263,6 +273,7 @@ impl Recording {
                 Route::Fleet(_) => self.fleet_indices.push(index),
             }
         }
+        self.routed_names = frame.names;
         self.write_fleet(frame)?;
         let log_time = self.log_time(frame.sim_time_s);
         // The 3D picture holds the ships with channels of their own: 20 000 hulls would
@@ -452,14 +463,15 @@ impl Recording {
             states: &frame.states,
             indices: &indices,
         };
-        let mut text = std::mem::take(&mut self.geojson);
-        text.clear();
-        serde_json::to_writer(&mut text, &collection)?;
-        let geojson = std::str::from_utf8(&text).expect("serde_json writes UTF-8");
-        self.write_json(fleet.geojson, log_time, &GeoJson { geojson })?;
-        self.geojson = text;
+        let mut message = std::mem::take(&mut self.geojson);
+        message.clear();
+        let written = match geojson_message(&mut message, &collection) {
+            Ok(()) => self.write_raw(fleet.geojson, log_time, &message),
+            Err(e) => Err(e.into()),
+        };
+        self.geojson = message;
         self.fleet_indices = indices;
-        Ok(())
+        written
     }
 
     /// The chart at every change (issue 21), as an attachment (`chart-tick-{tick}.geojson`,

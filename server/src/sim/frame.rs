@@ -46,9 +46,40 @@ pub struct TickFrame {
     pub cpa_fresh: bool,
     /// Each state's JSON, made once by the first sink that asks ([`TickFrame::state_json`]).
     pub states_json: StatesJson,
+    /// Which ships `states` holds, in which order: frames with the same `Some` hold the
+    /// same ids (and models) at the same indices; `None` (a frame not made by a session's
+    /// roster, as in replay) promises nothing. A sink that looked something up by a
+    /// ship's id keeps it by index while the names stay the same
+    /// ([`TickFrame::same_names`]) instead of reading every id again: those reads, a
+    /// string a ship from all over the heap, were 3-4 % of the server's CPU at 20 000
+    /// ships (perf, docs/performance.md session 21).
+    pub names: Option<Names>,
+}
+
+/// Which ships a frame's states are of, in which order ([`TickFrame::names`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Names {
+    /// The roster that made the frame ([`Names::new_roster`]: unique in the process).
+    pub roster: u64,
+    /// Its count of ships added and removed when it made the frame.
+    pub generation: u64,
+}
+
+impl Names {
+    /// A number for a new roster, unique in the process.
+    pub fn new_roster() -> u64 {
+        static NEXT: AtomicU64 = AtomicU64::new(0);
+        NEXT.fetch_add(1, Ordering::Relaxed)
+    }
 }
 
 impl TickFrame {
+    /// Whether this frame's states are of the same ships, in the same order, as a frame
+    /// whose [`TickFrame::names`] were `seen` (false where either is not known).
+    pub fn same_names(&self, seen: Option<Names>) -> bool {
+        self.names.is_some() && self.names == seen
+    }
+
     /// The JSON of `states[i]`, exactly as `serde_json` writes a `ShipState`, made once
     /// for all sinks by the first that asks, and only for the states some sink asks for:
     /// the ships with keys and channels of their own, and the fleet's only while a JSON

@@ -632,6 +632,7 @@ impl Session {
             cpa: self.waters.cpa(),
             cpa_fresh,
             states_json: Default::default(),
+            names: Some(self.roster.names()),
         }
     }
 }

@@ -31,7 +31,7 @@ use super::keys::Keys;
 use super::own_list::OwnList;
 use super::presence::Presence;
 use super::state_keys::{Route, StateKeys};
-use crate::sim::frame::TickFrame;
+use crate::sim::frame::{Names, TickFrame};
 
 /// Time a frame may spend declaring the presence of ships seen for the first time.
 pub const DECLARE_BUDGET: Duration = Duration::from_millis(40);
@@ -58,6 +58,12 @@ pub struct Publishing {
     /// against the whole routing tree, every ship's tokens included (at 20 000 ships,
     /// the 1 000 CPA puts a second took most of a core).
     cpa_keys: HashMap<String, KeyExpr<'static>>,
+    /// Each state's route by index, for the frames of `routed_names`
+    /// ([`TickFrame::same_names`]): looked up by id only when the ships change.
+    routes: Vec<Route>,
+    routed_names: Option<Names>,
+    /// The names of the last frame the list was made from.
+    listed_names: Option<Names>,
 }
 
 impl Publishing {
@@ -85,6 +91,9 @@ impl Publishing {
             frames: None,
             behind: false,
             cpa_keys: HashMap::new(),
+            routes: Vec::new(),
+            routed_names: None,
+            listed_names: None,
         }
     }
 
@@ -200,8 +209,20 @@ impl Publishing {
     /// (likewise).
     async fn publish_states(&mut self, frame: &TickFrame) {
         let fleet_wanted = self.state_keys.fleet_wanted(&self.session).await;
+        let same_names = frame.same_names(self.routed_names.take());
+        if !same_names {
+            self.routes.clear();
+        }
         for (i, state) in frame.states.iter().enumerate() {
-            match self.state_keys.route(&self.session, &state.id).await {
+            let route = match self.routes.get(i) {
+                Some(route) if same_names => route.clone(),
+                _ => {
+                    let route = self.state_keys.route(&self.session, &state.id).await;
+                    self.routes.push(route.clone());
+                    route
+                }
+            };
+            match route {
                 Route::Own(key) => {
                     put(&self.session, key, frame.state_json(i), &state.id).await;
                 }
@@ -215,6 +236,7 @@ impl Publishing {
                 }
             }
         }
+        self.routed_names = frame.names;
         self.put_fleet().await;
         let frames = match &mut self.frames {
             Some(frames) => frames,
@@ -249,6 +271,11 @@ impl Publishing {
     /// takes the new list, the removed ships' tokens are undeclared, the new ships with
     /// keys of their own wait for theirs, and the list is put.
     async fn update_list(&mut self, frame: &TickFrame) {
+        // The same ships as the list was last made from: nothing to compare.
+        if frame.same_names(self.listed_names) {
+            return;
+        }
+        self.listed_names = frame.names;
         let Some(change) = self.list.update(&frame.states) else {
             return;
         };

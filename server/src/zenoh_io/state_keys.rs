@@ -24,6 +24,7 @@ use zenoh::Session;
 use super::keys::Keys;
 
 /// Where one ship's state goes.
+#[derive(Clone)]
 pub enum Route {
     Own(KeyExpr<'static>),
     Fleet,

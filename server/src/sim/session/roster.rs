@@ -18,6 +18,7 @@ use crate::error::ApiError;
 use crate::physics::{
     self, equilibrium::steady_surge_speed, Controls, EnvironmentField, Fleet, ShipModel,
 };
+use crate::sim::frame::Names;
 use crate::sim::geo::SessionPlane;
 use crate::sim::request::validate::{check_create, check_ship_id};
 use crate::sim::snapshot::{ship_state, ship_state_into, Orders, Stamp};
@@ -72,6 +73,9 @@ pub(super) struct Roster {
     /// Counts the ships added and removed: the same count means the same ship at each
     /// index (what `confined`'s neighbour list is kept for).
     generation: u64,
+    /// This roster's number ([`Names::new_roster`]): with `generation`, what the frame's
+    /// [`TickFrame::names`](crate::sim::frame::TickFrame::names) are.
+    uid: u64,
     /// The indices in id order (`index`'s values), as of `order_generation`: the frame's
     /// states are made in this order every tick, and walking the map's nodes for it was
     /// 60 % of that pass's own time at 20 000 ships (perf, docs/performance.md, session 18).
@@ -86,6 +90,7 @@ impl Roster {
     pub fn new(max_ships: usize) -> Self {
         Roster {
             max_ships,
+            uid: Names::new_roster(),
             ..Default::default()
         }
     }
@@ -322,6 +327,14 @@ impl Roster {
     /// Changes whenever a ship is added or removed (see the field).
     pub fn generation(&self) -> u64 {
         self.generation
+    }
+
+    /// The names of the states [`Roster::states_into`] makes now.
+    pub fn names(&self) -> Names {
+        Names {
+            roster: self.uid,
+            generation: self.generation,
+        }
     }
 
     /// Whether ship `i` was created since the last tick (shown unstepped in its first
