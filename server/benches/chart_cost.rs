@@ -91,14 +91,12 @@ fn main() {
                 let frame = black_box(sessions[k].advance(0, false));
                 // As the tick loop does: the next frame is written over this one's
                 // states (outside the timing: the loop drops its frames between ticks).
-                let names = sessions[k].names_generation();
-                sessions[k].recycle(frame.states, names);
+                sessions[k].recycle(frame.states, frame.names);
                 for _ in 0..BLOCK {
                     let start = Instant::now();
                     let frame = black_box(sessions[k].advance(0, false));
                     round[k].push(start.elapsed().as_secs_f64() * 1e3);
-                    let names = sessions[k].names_generation();
-                    sessions[k].recycle(frame.states, names);
+                    sessions[k].recycle(frame.states, frame.names);
                 }
             }
         }

@@ -63,8 +63,7 @@ fn ticks(c: &mut Criterion) {
                     let frame = black_box(s.advance(0, false));
                     timed += start.elapsed();
                     // As the tick loop does: the next frame reuses these states.
-                    let names = s.names_generation();
-                    s.recycle(frame.states, names);
+                    s.recycle(frame.states, frame.names);
                     age += 1;
                 }
                 timed

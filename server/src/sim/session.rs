@@ -80,7 +80,7 @@ use super::snapshot::Orders;
 use crate::error::ApiError;
 use crate::physics::{self, EnvironmentSpec, ShipModel};
 use crate::ships::ShipRegistry;
-use crate::sim::frame::TickFrame;
+use crate::sim::frame::{Names, TickFrame};
 use crate::sim::request::messages::Request;
 use crate::stages::{self, Stage};
 
@@ -114,12 +114,12 @@ pub struct Session {
     /// The states of a frame no sink holds any more, written over by the next frame
     /// ([`Session::recycle`]).
     spare_states: Vec<ShipState>,
-    /// The roster generation `spare_states` was written in. While it is still the
-    /// roster's, slot k already holds the id and model of the ship the next frame puts
-    /// there (the same ships in the same order), so they are not compared again: that
-    /// comparison read a string a ship from all over the heap, 5 % of the process's CPU
-    /// at 20 000 ships (perf, docs/performance.md, session 21).
-    spare_names: Option<u64>,
+    /// The names of the frame `spare_states` were written for ([`TickFrame::names`]).
+    /// While they are still the roster's, slot k already holds the id and model of the
+    /// ship the next frame puts there (the same ships in the same order), so they are not
+    /// compared again: that comparison read a string a ship from all over the heap, 5 %
+    /// of the process's CPU at 20 000 ships (perf, docs/performance.md, session 21).
+    spare_names: Option<Names>,
 }
 
 impl Session {
@@ -531,20 +531,14 @@ impl Session {
     }
 
     /// Gives back the states of a frame that no sink holds any more: the next frame is
-    /// written over them, its allocations used again. `names` is the
-    /// [`Session::names_generation`] the frame was made in: in the same generation the
-    /// ids and models are already in place; in another, every field is written.
-    pub fn recycle(&mut self, states: Vec<ShipState>, names: u64) {
+    /// written over them, its allocations used again. `names` are the frame's
+    /// ([`TickFrame::names`]): while they are the roster's, the ids and models are
+    /// already in place; otherwise every field is written.
+    pub fn recycle(&mut self, states: Vec<ShipState>, names: Option<Names>) {
         if states.capacity() > self.spare_states.capacity() {
             self.spare_states = states;
-            self.spare_names = Some(names);
+            self.spare_names = names;
         }
-    }
-
-    /// Which ships, in which order, the last frame's states are of: changes whenever a
-    /// ship is added or removed (what [`Session::recycle`] is told).
-    pub fn names_generation(&self) -> u64 {
-        self.roster.generation()
     }
 
     /// Applies everything accepted since the last tick, advances the fleet by one tick
@@ -609,7 +603,7 @@ impl Session {
             wall_time_unix_ms,
             states: {
                 let mut states = std::mem::take(&mut self.spare_states);
-                let names_in_place = self.spare_names.take() == Some(self.roster.generation());
+                let names_in_place = self.spare_names.take() == Some(self.roster.names());
                 self.roster.states_into(
                     (tick, sim_time_s, wall_time_unix_ms),
                     self.env.field(),

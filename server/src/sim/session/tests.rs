@@ -560,7 +560,7 @@ fn recycled_frames_are_the_frames_made_afresh() {
         _ => {}
     };
     let (mut fresh, mut recycled) = (session(), session());
-    let mut spare: Vec<(Vec<ShipState>, u64)> = Vec::new();
+    let mut spare: Vec<(Vec<ShipState>, Option<crate::sim::frame::Names>)> = Vec::new();
     // The frames' names: the same exactly while the ids are (and never across sessions).
     let ids = |f: &TickFrame| f.states.iter().map(|s| s.id.clone()).collect::<Vec<_>>();
     let mut last: Option<(Option<crate::sim::frame::Names>, Vec<String>)> = None;
@@ -573,8 +573,10 @@ fn recycled_frames_are_the_frames_made_afresh() {
             recycled.recycle(states, names);
         }
         let got = recycled.advance(tick, false);
-        let names = recycled.names_generation();
-        assert!(got.names.is_some() && !got.same_names(want.names), "tick {tick}");
+        assert!(
+            got.names.is_some() && !got.same_names(want.names),
+            "tick {tick}"
+        );
         if let Some((seen, seen_ids)) = &last {
             if got.same_names(*seen) {
                 assert_eq!(&ids(&got), seen_ids, "tick {tick}");
@@ -588,7 +590,7 @@ fn recycled_frames_are_the_frames_made_afresh() {
         assert_eq!(bits(&got), bits(&want), "tick {tick}");
         assert_eq!(got.states, want.states, "tick {tick}");
         // Two frames in flight, as with a sink one frame behind.
-        spare.insert(0, (got.states, names));
+        spare.insert(0, (got.states, got.names));
     }
     // Ticks 3, 6, 8 and 10 change the ships (the frame after each shows the change).
     assert_eq!((kept, changed), (9, 4));

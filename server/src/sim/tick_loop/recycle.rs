@@ -14,34 +14,31 @@ use std::sync::Arc;
 
 use client_proto::ShipState;
 
-use crate::sim::frame::TickFrame;
+use crate::sim::frame::{Names, TickFrame};
 
 /// Frames the loop keeps a handle on, newest last.
 const HELD: usize = 4;
 
 #[derive(Default)]
 pub(super) struct Recycler {
-    /// With the [`Session::names_generation`](crate::sim::session::Session::names_generation)
-    /// each was made in.
-    held: VecDeque<(Arc<TickFrame>, u64)>,
+    held: VecDeque<Arc<TickFrame>>,
 }
 
 impl Recycler {
-    /// Keeps a handle on a frame just handed to the sinks, made in roster generation
-    /// `names`.
-    pub(super) fn hold(&mut self, frame: &Arc<TickFrame>, names: u64) {
-        self.held.push_back((frame.clone(), names));
+    /// Keeps a handle on a frame just handed to the sinks.
+    pub(super) fn hold(&mut self, frame: &Arc<TickFrame>) {
+        self.held.push_back(frame.clone());
     }
 
-    /// The states of the oldest frame held, if no sink holds it any more, with the
-    /// generation it was made in.
-    pub(super) fn reclaim(&mut self) -> Option<(Vec<ShipState>, u64)> {
-        let (oldest, names) = self.held.pop_front()?;
+    /// The states of the oldest frame held, if no sink holds it any more, with its
+    /// [`TickFrame::names`].
+    pub(super) fn reclaim(&mut self) -> Option<(Vec<ShipState>, Option<Names>)> {
+        let oldest = self.held.pop_front()?;
         match Arc::try_unwrap(oldest) {
-            Ok(frame) => Some((frame.states, names)),
+            Ok(frame) => Some((frame.states, frame.names)),
             Err(still_held) => {
                 if self.held.len() < HELD {
-                    self.held.push_front((still_held, names));
+                    self.held.push_front(still_held);
                 }
                 None
             }
@@ -57,6 +54,10 @@ mod tests {
         Arc::new(TickFrame {
             tick,
             states: vec![ShipState::at_rest("a", "kvlcc2")],
+            names: Some(Names {
+                roster: 7,
+                generation: tick,
+            }),
             ..TickFrame::default()
         })
     }
@@ -65,12 +66,17 @@ mod tests {
     fn a_frame_comes_back_only_when_no_one_else_holds_it() {
         let mut r = Recycler::default();
         let first = frame(1);
-        r.hold(&first, 7);
+        r.hold(&first);
         // A sink (here `first`) still has it.
         assert!(r.reclaim().is_none());
         drop(first);
         let (states, names) = r.reclaim().expect("the last handle is the recycler's");
-        assert_eq!((states[0].id.as_str(), names), ("a", 7));
+        assert_eq!(states[0].id, "a");
+        assert_eq!(
+            names.map(|n| n.generation),
+            Some(1),
+            "the frame's names with it"
+        );
         assert!(r.reclaim().is_none(), "nothing more is held");
     }
 
@@ -78,14 +84,14 @@ mod tests {
     fn a_frame_held_too_long_is_let_go() {
         let mut r = Recycler::default();
         let kept_by_a_sink = frame(0);
-        r.hold(&kept_by_a_sink, 0);
+        r.hold(&kept_by_a_sink);
         for tick in 1..=HELD as u64 {
-            r.hold(&frame(tick), tick);
+            r.hold(&frame(tick));
         }
         // The oldest is still held elsewhere and the recycler is over its count: it
         // lets it go rather than wait, and the next one comes back.
         assert!(r.reclaim().is_none());
         assert_eq!(Arc::strong_count(&kept_by_a_sink), 1);
-        assert_eq!(r.reclaim().map(|(_, names)| names), Some(1));
+        assert!(r.reclaim().is_some());
     }
 }

@@ -51,7 +51,7 @@ impl TickLoop {
         let _running = RunningFlag(self.stats.clone());
         let first = self.latest.borrow().clone();
         self.offer(&first);
-        self.recycler.hold(&first, self.session.names_generation());
+        self.recycler.hold(&first);
         // Deadlines are offsets from an anchor (a tick and the instant it is due), re-set
         // whenever the instructor pauses, resumes or rescales the clock.
         let mut period = self.session.clock().period();
@@ -116,7 +116,7 @@ impl TickLoop {
             self.publish_anchor(anchor, period);
             self.latest.send_replace(frame.clone());
             self.offer(&frame);
-            self.recycler.hold(&frame, self.session.names_generation());
+            self.recycler.hold(&frame);
             let busy = u64::try_from(now.elapsed().as_nanos()).unwrap_or(u64::MAX);
             self.stats.busy_ns.fetch_add(busy, Ordering::Relaxed);
             if last {
