@@ -41,6 +41,13 @@ pub struct ShipState {
 
 impl ShipState {
     pub fn is_finite(&self) -> bool {
+        self.integrated().iter().all(|x| x.is_finite())
+            && self.engine.is_none_or(|e| e.phase_s.is_finite())
+    }
+
+    /// The eight values the integrator advances (positions, heading, velocities, rudder,
+    /// revolutions), in field order.
+    pub fn integrated(&self) -> [f64; 8] {
         [
             self.x_m,
             self.y_m,
@@ -50,10 +57,14 @@ impl ShipState {
             self.r_radps,
             self.rudder_rad,
             self.rps,
-            self.engine.map_or(0.0, |e| e.phase_s),
         ]
-        .iter()
-        .all(|x| x.is_finite())
+    }
+
+    /// The bits of [`ShipState::integrated`]: what "the same bits" means where two ways
+    /// of stepping a ship are compared (the lane widths and copies, a lone ship against a
+    /// fleet).
+    pub fn bits(&self) -> [u64; 8] {
+        self.integrated().map(f64::to_bits)
     }
 
     /// Speed through the water.

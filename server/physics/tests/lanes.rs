@@ -98,17 +98,7 @@ fn windy() -> Environment {
 }
 
 fn bits(s: &ShipState) -> [u64; 8] {
-    [
-        s.x_m,
-        s.y_m,
-        s.psi_rad,
-        s.u_mps,
-        s.v_mps,
-        s.r_radps,
-        s.rudder_rad,
-        s.rps,
-    ]
-    .map(f64::to_bits)
+    s.bits()
 }
 
 /// The target alone, with `rk4_step`, for `steps` steps.

@@ -431,19 +431,7 @@ mod tests {
                     }
                     for (i, state) in states.iter_mut().enumerate() {
                         let (p, q) = (a.lane(i, phases[i]), b.lane(i, phases[i]));
-                        let bits = |s: &ShipState| {
-                            [
-                                s.x_m,
-                                s.y_m,
-                                s.psi_rad,
-                                s.u_mps,
-                                s.v_mps,
-                                s.r_radps,
-                                s.rudder_rad,
-                                s.rps,
-                            ]
-                            .map(f64::to_bits)
-                        };
+                        let bits = ShipState::bits;
                         // A non-finite lane is refused by every caller, so only the
                         // mask must agree there: the sign and payload of a NaN may differ
                         // (x86 passes an operand's NaN on, and the two copies may order

@@ -115,19 +115,7 @@ fn sixteen_eight_and_four_lanes_give_the_same_bits() {
         assert_eq!(f16, f4, "call {call}: frozen, 16 against 4 lanes");
         assert_eq!(f8, f4, "call {call}: frozen, 8 against 4 lanes");
         for i in 0..N {
-            let bits = |s: &ShipState| {
-                [
-                    s.x_m,
-                    s.y_m,
-                    s.psi_rad,
-                    s.u_mps,
-                    s.v_mps,
-                    s.r_radps,
-                    s.rudder_rad,
-                    s.rps,
-                ]
-                .map(f64::to_bits)
-            };
+            let bits = ShipState::bits;
             assert_eq!(
                 bits(&s16[i]),
                 bits(&s4[i]),
