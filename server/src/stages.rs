@@ -79,8 +79,9 @@ pub fn time<R>(stage: Stage, work: impl FnOnce() -> R) -> R {
     result
 }
 
-/// Awaits `work`, and returns with its output the time spent inside its polls: the CPU
-/// an async stage used on whichever threads polled it, without the time it waited to be
+/// Awaits `work`, and returns with its output the time spent inside its polls, on
+/// whichever threads polled it (like every stage's figure, wall time on the thread, so
+/// its CPU unless the kernel took the core meanwhile), without the time it waited to be
 /// woken.
 pub async fn polled<R>(work: impl std::future::Future<Output = R>) -> (R, Duration) {
     let mut work = std::pin::pin!(work);

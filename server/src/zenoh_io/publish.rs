@@ -491,4 +491,55 @@ mod tests {
         assert_eq!(directory.owners_of("d"), ["p1"]);
         session.close().await.unwrap();
     }
+
+    /// The routes kept by index follow the frame's names: with the same names the kept
+    /// route is the ship's, and with new names (here the same ships in another order) they
+    /// are looked up again, so each state goes on its own ship's key.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 1)]
+    async fn routes_kept_by_index_follow_the_names() {
+        let settings = ZenohSettings {
+            listen: vec![],
+            ..ZenohSettings::default()
+        };
+        let session = zenoh::open(zenoh_config(&settings).unwrap()).await.unwrap();
+        let states = session
+            .declare_subscriber("wheelhouse/ships/*/state")
+            .await
+            .unwrap();
+        // One ship with a key of its own: the first seen, "a".
+        let mut publishing = Publishing::new(
+            session.clone(),
+            Keys::new("wheelhouse").unwrap(),
+            OwnList::new("p1"),
+            Directory::new("p1"),
+            DECLARE_BUDGET,
+            1,
+        );
+        let named = |tick: u64, ids: &[&str], generation: u64| TickFrame {
+            names: Some(Names {
+                roster: 1,
+                generation,
+            }),
+            ..frame(tick, ids)
+        };
+        for (tick, ids, generation) in [
+            (0, &["a", "b"][..], 5),
+            (1, &["a", "b"][..], 5),
+            (2, &["b", "a"][..], 6),
+            (3, &["b", "a"][..], 6),
+        ] {
+            publishing.publish(&named(tick, ids, generation)).await;
+            let sample = tokio::time::timeout(Duration::from_secs(10), states.recv_async())
+                .await
+                .expect("a state within 10 s")
+                .unwrap();
+            assert_eq!(sample.key_expr().as_str(), "wheelhouse/ships/a/state");
+            let state: client_proto::ShipState =
+                serde_json::from_slice(&sample.payload().to_bytes()).unwrap();
+            assert_eq!((state.id.as_str(), state.tick), ("a", tick), "tick {tick}");
+        }
+        // "b" is on the fleet key only: nothing else came on a state key.
+        assert!(states.try_recv().unwrap().is_none());
+        session.close().await.unwrap();
+    }
 }
