@@ -374,8 +374,27 @@ impl EngineState {
 
     /// Advances the sequence by one step of `dt` seconds, given the order and the
     /// revolutions at the step's start. Call once per step, before integrating it.
+    ///
+    /// Inlined for the usual step, an engine running on in the direction of its order,
+    /// where only the time in the phase moves (what the sequence gives there);
+    /// every other step takes the sequence. A fleet makes this call once a ship a step,
+    /// and out of line it was a tenth of the fleet step's time (perf, docs/performance.md
+    /// session 22).
+    #[inline]
     pub fn update(&mut self, spec: &EngineSpec, order_rps: f64, n: f64, dt: f64) {
-        let next = self.next_phase(spec, spec.set_point(order_rps), n);
+        let set = spec.set_point(order_rps);
+        if let Phase::Running(d) = self.phase {
+            if Dir::of(set) == Some(d) {
+                self.phase_s += dt;
+                return;
+            }
+        }
+        self.change(spec, set, n, dt);
+    }
+
+    /// [`Self::update`] with the set point `set`, by the sequence.
+    fn change(&mut self, spec: &EngineSpec, set: f64, n: f64, dt: f64) {
+        let next = self.next_phase(spec, set, n);
         if next == self.phase {
             self.phase_s += dt;
         } else {
@@ -415,6 +434,7 @@ impl EngineState {
 
 /// The fraction of its torque limit the engine may give now: the fuel limiter's ramp
 /// after a start on air, 1 otherwise.
+#[inline]
 pub fn torque_limit_fraction(spec: &EngineSpec, state: &EngineState) -> f64 {
     let r = &spec.reversal;
     if state.started_on_air && state.phase_s < r.load_up_after_start_s {

@@ -28,6 +28,9 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 use super::propeller::Propeller;
 
+pub(crate) mod envelope;
+pub use envelope::TorqueEnvelope;
+
 /// One propeller's four-quadrant Fourier fit: C_T* and C_Q* themselves (a table printed as
 /// 100·C_T* and −1000·C_Q* is divided out when it is transcribed).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -288,10 +291,20 @@ impl FourQuadrantPropeller {
             torque_area: self.torque_area,
             beta_zero_ship: b0,
             beta_zero_series: s0,
-            stretch_low: s0 / b0,
-            stretch_high: (FRAC_PI_2 - s0) / (FRAC_PI_2 - b0),
+            stretch_low: self.stretch_low(),
+            stretch_high: self.stretch_high(),
             ..self.side_lane_consts()
         }
+    }
+
+    /// The first-quadrant stretch's slope below the ship's β₀, s₀/β₀.
+    fn stretch_low(&self) -> f64 {
+        self.beta_zero_series / self.beta_zero_ship
+    }
+
+    /// The slope above β₀, (π/2 − s₀)/(π/2 − β₀).
+    fn stretch_high(&self) -> f64 {
+        (FRAC_PI_2 - self.beta_zero_series) / (FRAC_PI_2 - self.beta_zero_ship)
     }
 
     /// The side force's part of [`Self::lane_consts`] (zeros, `side_on` 0, without one).

@@ -11,10 +11,12 @@ use std::sync::OnceLock;
 
 use super::actuators::Actuators;
 use super::forces::Forces;
-use super::four_quadrant::{set_by_id, FourQuadrantPropeller};
+use super::four_quadrant::{set_by_id, FourQuadrantPropeller, TorqueEnvelope};
 use super::kinematics::{Helm, Motion};
 use super::lanes::batch::{self, EnvLanes, HelmLanes, ModelLanes, MotionLanes, StageInputs};
-use super::lanes::consts::{FourierConsts, HydroConsts, ModelConsts, PropConsts, WindConsts};
+use super::lanes::consts::{
+    EnvelopeConsts, FourierConsts, HydroConsts, ModelConsts, PropConsts, WindConsts,
+};
 use super::lanes::simd::splat;
 use super::paper::PaperModel;
 use super::spec::{Family, ShipSpec, SpecError};
@@ -113,6 +115,9 @@ impl ShipModel {
             fourier: four_quadrant
                 .as_ref()
                 .map_or(FourierConsts::default(), |p| FourierConsts::of(p.series)),
+            envelope: EnvelopeConsts::of(
+                four_quadrant.as_ref().and_then(TorqueEnvelope::of).as_ref(),
+            ),
             gear: actuators.lane_consts(),
             wind: wind
                 .as_ref()
@@ -234,10 +239,11 @@ impl ShipModel {
             &self.lanes.hydro,
             self.four_quadrant
                 .as_ref()
-                .map(|_| (&self.lanes.prop, &self.lanes.fourier)),
+                .map(|_| (&self.lanes.prop, &self.lanes.fourier, &self.lanes.envelope)),
             &MotionLanes::new(splat(u), splat(v), splat(r)),
             &HelmLanes::new(splat(delta)),
             splat(n),
+            None,
         );
         Forces {
             x: f.x.as_array()[0],

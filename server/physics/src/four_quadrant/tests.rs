@@ -224,3 +224,47 @@ fn advance_angle_covers_the_circle() {
     assert!((advance_angle(-1.0, 0.0, 1.0) + FRAC_PI_2).abs() < 1e-15);
     assert!(advance_angle(1.0, -1.0, 1.0) > FRAC_PI_2);
 }
+
+/// The torque envelope of every preset: P ± E holds C_Q* at points between the samples
+/// it was proved on, and E is small against C_Q* there (a part in ten thousand), so a
+/// governed engine's ṅ is resolved without the series nearly everywhere.
+#[test]
+fn the_torque_envelope_holds_the_series_and_is_tight() {
+    let (_, kvlcc2) = kvlcc2();
+    // The other set, on the KVLCC2's polynomial (no preset uses it).
+    let pd14 = FourQuadrantPropeller {
+        series: &B4_70_PD14,
+        ..kvlcc2.clone()
+    };
+    let pd14 = FourQuadrantPropeller {
+        beta_zero_series: B4_70_PD14.zero_thrust_angle(),
+        ..pd14
+    };
+    let esso = crate::ShipModel::new(preset("esso-osaka")).unwrap();
+    let esso = esso
+        .four_quadrant()
+        .expect("a four-quadrant propeller")
+        .clone();
+    for (name, p) in [
+        ("esso-osaka", &esso),
+        ("kvlcc2", &kvlcc2),
+        ("kvlcc2, B4-70 P/D 1.4", &pd14),
+    ] {
+        let env = TorqueEnvelope::of(p).expect("an envelope");
+        let mut smallest = f64::INFINITY;
+        let mut worst: f64 = 0.0;
+        for i in 0..=10_000 {
+            // Off the sample grid: (i + 1/π)/10 000 of the range.
+            let t = ((i as f64 + 1.0 / PI) / 10_000.0 * env.t_max).min(env.t_max);
+            let cq = p.series.coefficients(p.series_angle(libm::atan(t))).1;
+            worst = worst.max((cq - env.p(t)).abs());
+            smallest = smallest.min(cq.abs());
+        }
+        println!(
+            "{name}: E {:.3e}, worst seen {worst:.3e}, smallest C_Q* {smallest:.4}",
+            env.err
+        );
+        assert!(worst <= env.err, "{name}: {worst} > E {}", env.err);
+        assert!(env.err < 2e-3 * smallest, "{name}: E {} too loose", env.err);
+    }
+}

@@ -17,11 +17,11 @@
 //! lane ([`crate::lanes::consts`]).
 
 use super::consts::{
-    FourierLanes, GearLanes, HydroConsts, ModelConsts, PaperLanes, PropLanes, StandardLanes,
-    WindLanes,
+    EnvelopeLanes, FourierLanes, GearLanes, HydroConsts, ModelConsts, PaperLanes, PropLanes,
+    StandardLanes, WindLanes,
 };
 use super::lane::lanes;
-use super::shaft::{in_ship_range, series_load, EngineLanes};
+use super::shaft::{governed_n_dot, in_ship_range, series_load, EngineLanes, ShaftLoad};
 use super::simd::{clamp, clamp_abs, max0, saturated_ratio, sel, splat, yaw_rate_split, F, LANES};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -33,6 +33,7 @@ pub struct ModelLanes {
     pub hydro: HydroLanes,
     pub prop: PropLanes,
     pub fourier: FourierLanes,
+    pub envelope: EnvelopeLanes,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -53,6 +54,7 @@ impl ModelLanes {
             },
             prop: PropLanes::splat(&m.prop),
             fourier: FourierLanes::splat(&m.fourier),
+            envelope: EnvelopeLanes::splat(&m.envelope),
         }
     }
 
@@ -79,6 +81,7 @@ impl ModelLanes {
             hydro,
             prop: PropLanes::gather(&m.map(|m| &m.prop)),
             fourier: FourierLanes::gather(&m.map(|m| &m.fourier)),
+            envelope: EnvelopeLanes::gather(&m.map(|m| &m.envelope)),
         }
     }
 }
@@ -186,16 +189,17 @@ impl MotionLanes {
 /// Hydrodynamic forces of four ships of one family.
 #[inline(always)]
 pub fn forces(h: &HydroLanes, m: &MotionLanes, helm: &HelmLanes, n: F) -> ForceLanes {
-    forces_and_torque(h, None, m, helm, n).0
+    forces_and_torque(h, None, m, helm, n, None).0
 }
 
 /// The four-quadrant propeller of a lane group, when any lane has one.
-pub type PropRef<'a> = Option<(&'a PropLanes, &'a FourierLanes)>;
+pub type PropRef<'a> = Option<(&'a PropLanes, &'a FourierLanes, &'a EnvelopeLanes)>;
 
-/// Hydrodynamic forces and the propeller's torque (0 in lanes without a four-quadrant
-/// propeller). With `prop`, lanes that have one take the series' thrust wherever their own
-/// polynomial is not fitted; the others, and every lane in the fitted range, keep the
-/// polynomial's bits.
+/// Hydrodynamic forces and what the propeller gives the shaft: its torque (0 in lanes
+/// without a four-quadrant propeller), or ṅ itself where `engine` lets it be found without
+/// the torque ([`ShaftLoad`]). With `prop`, lanes that have one take the series' thrust
+/// wherever their own polynomial is not fitted; the others, and every lane in the fitted
+/// range, keep the polynomial's bits.
 #[inline(always)]
 pub fn forces_and_torque(
     h: &HydroLanes,
@@ -203,31 +207,53 @@ pub fn forces_and_torque(
     m: &MotionLanes,
     helm: &HelmLanes,
     n: F,
-) -> (ForceLanes, F) {
+    engine: Option<&EngineLanes>,
+) -> (ForceLanes, ShaftLoad) {
     match h {
-        HydroLanes::Paper(p) => paper_forces(p, prop, m, helm, n),
-        HydroLanes::Standard(s) => standard_forces(s, prop, m, helm, n),
+        HydroLanes::Paper(p) => paper_forces(p, prop, m, helm, n, engine),
+        HydroLanes::Standard(s) => standard_forces(s, prop, m, helm, n, engine),
     }
 }
 
 /// The thrust of a lane group with the four-quadrant propeller joined where a lane has it,
-/// and its torque.
+/// and what it gives the shaft.
+///
+/// Where no lane takes the series' thrust, the series is summed only for the torque, and
+/// the torque only for ṅ: without an engine ṅ is 0, and with one [`governed_n_dot`] finds
+/// ṅ's bits from the torque envelope wherever every engine runs under its governor within
+/// its limits. The series (a quarter of the step) is summed only where neither holds.
 #[inline(always)]
-fn joined_thrust(prop: PropRef<'_>, polynomial: F, u_p: F, n: F) -> (F, F) {
+fn joined_thrust(
+    prop: PropRef<'_>,
+    engine: Option<&EngineLanes>,
+    polynomial: F,
+    u_p: F,
+    n: F,
+) -> (F, ShaftLoad) {
     match prop {
-        None => (polynomial, F::ZERO),
-        Some((p, f)) => {
+        None => (polynomial, ShaftLoad::Torque(F::ZERO)),
+        Some((p, f, envelope)) => {
             let on = p.on.simd_ne(F::ZERO);
             // The series' thrust is summed only when some lane takes it.
             let series_thrust = on & !in_ship_range(p, u_p, n);
             let with_thrust = series_thrust.any();
+            if !with_thrust {
+                match engine {
+                    None => return (polynomial, ShaftLoad::NDot(F::ZERO)),
+                    Some(e) => {
+                        if let Some(n_dot) = governed_n_dot(e, p, envelope, u_p, n) {
+                            return (polynomial, ShaftLoad::NDot(n_dot));
+                        }
+                    }
+                }
+            }
             let (thrust, torque) = series_load(p, f, u_p, n, with_thrust);
             let thrust = if with_thrust {
                 sel(series_thrust, thrust, polynomial)
             } else {
                 polynomial
             };
-            (thrust, sel(on, torque, F::ZERO))
+            (thrust, ShaftLoad::Torque(sel(on, torque, F::ZERO)))
         }
     }
 }
@@ -237,7 +263,7 @@ fn joined_thrust(prop: PropRef<'_>, polynomial: F, u_p: F, n: F) -> (F, F) {
 /// other lanes keep `f`'s bits.
 #[inline(always)]
 fn with_side_force(prop: PropRef<'_>, f: ForceLanes, u: F, n: F) -> ForceLanes {
-    let Some((p, _)) = prop else {
+    let Some((p, _, _)) = prop else {
         return f;
     };
     let zero = F::ZERO;
@@ -302,7 +328,8 @@ fn paper_forces(
     m: &MotionLanes,
     helm: &HelmLanes,
     n: F,
-) -> (ForceLanes, F) {
+    engine: Option<&EngineLanes>,
+) -> (ForceLanes, ShaftLoad) {
     let zero = F::ZERO;
     let one = F::ONE;
     let (u, v, r, speed, beta) = (m.u, m.v, m.r, m.speed, m.beta);
@@ -355,7 +382,7 @@ fn paper_forces(
         u * wake,
         n,
     );
-    let (x_p, torque) = joined_thrust(prop, x_p, u * wake, n);
+    let (x_p, torque) = joined_thrust(prop, engine, x_p, u * wake, n);
 
     // Rudder (eqs. 6–9).
     let stbd = helm.delta.simd_ge(zero);
@@ -413,7 +440,8 @@ fn standard_forces(
     m: &MotionLanes,
     helm: &HelmLanes,
     n: F,
-) -> (ForceLanes, F) {
+    engine: Option<&EngineLanes>,
+) -> (ForceLanes, ShaftLoad) {
     let zero = F::ZERO;
     let one = F::ONE;
     let (u, v, r, speed, beta) = (m.u, m.v, m.r, m.speed, m.beta);
@@ -472,7 +500,7 @@ fn standard_forces(
         u_p,
         n,
     );
-    let (x_p, torque) = joined_thrust(prop, x_p, u_p, n);
+    let (x_p, torque) = joined_thrust(prop, engine, x_p, u_p, n);
 
     // Rudder.
     let nd = max0(n) * c.diameter;
@@ -576,13 +604,12 @@ pub fn derivatives_with_shaft(
     let motion = MotionLanes::new(u, v, r);
     // The series is evaluated only for a group where a lane has a four-quadrant
     // propeller: every other group runs exactly the code it ran before.
-    let prop = model
-        .prop
-        .on
-        .simd_ne(F::ZERO)
-        .any()
-        .then_some((&model.prop, &model.fourier));
-    let (mut f, torque) = forces_and_torque(&model.hydro, prop, &motion, &k.helm, k.n);
+    let prop = model.prop.on.simd_ne(F::ZERO).any().then_some((
+        &model.prop,
+        &model.fourier,
+        &model.envelope,
+    ));
+    let (mut f, load) = forces_and_torque(&model.hydro, prop, &motion, &k.helm, k.n, engine);
     // Added only where present, so that calm water is bit for bit the calm result.
     if let Some((live, w)) = wind_forces(&model.wind, u, v, k.sin_psi, k.cos_psi, env) {
         f.x = sel(live, f.x + w.x, f.x);
@@ -598,9 +625,10 @@ pub fn derivatives_with_shaft(
     let acc = accelerations(&model.hydro, &f, u, v, r);
     // A `match`, not `Option::map_or`: the generic `map_or` was not inlined, so the shaft
     // ran out of line in baseline (SSE2) code even in the AVX2 copy of the step.
-    let n_dot = match engine {
-        Some(e) => e.shaft_acceleration(k.n, torque),
-        None => F::ZERO,
+    let n_dot = match (engine, load) {
+        (Some(e), ShaftLoad::Torque(q)) => e.shaft_acceleration(k.n, q),
+        (Some(_), ShaftLoad::NDot(n_dot)) => n_dot,
+        (None, _) => F::ZERO,
     };
     (
         [

@@ -253,6 +253,62 @@ impl<V: LaneVec> FourierLanes<V> {
     }
 }
 
+/// The terms of the torque envelope's polynomial
+/// ([`crate::four_quadrant::TorqueEnvelope`]).
+pub const ENVELOPE_TERMS: usize = crate::four_quadrant::envelope::DEGREE + 1;
+
+/// The first-quadrant torque envelope of a ship's four-quadrant propeller
+/// ([`crate::four_quadrant::TorqueEnvelope`]); `on` is 0.0 without one, and the other
+/// constants are then zero and never used.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EnvelopeConsts {
+    pub on: f64,
+    pub t_max: f64,
+    pub x_scale: f64,
+    pub err: f64,
+    pub coef: [f64; ENVELOPE_TERMS],
+}
+
+impl EnvelopeConsts {
+    pub fn of(e: Option<&crate::four_quadrant::TorqueEnvelope>) -> Self {
+        e.map_or(EnvelopeConsts::default(), |e| EnvelopeConsts {
+            on: 1.0,
+            t_max: e.t_max,
+            x_scale: e.x_scale,
+            err: e.err,
+            coef: e.coef,
+        })
+    }
+}
+
+/// Lane form of [`EnvelopeConsts`].
+#[derive(Debug, Clone, Copy)]
+pub struct EnvelopeLanes<V = F> {
+    pub on: V,
+    pub t_max: V,
+    pub x_scale: V,
+    pub err: V,
+    pub coef: [V; ENVELOPE_TERMS],
+}
+
+impl<V: LaneVec> EnvelopeLanes<V> {
+    /// Lane `i` from `p[i]`; `p` has one record per lane.
+    pub fn gather(p: &[&EnvelopeConsts]) -> Self {
+        assert_eq!(p.len(), V::LANES, "one record per lane");
+        EnvelopeLanes {
+            on: V::from_fn(|i| p[i].on),
+            t_max: V::from_fn(|i| p[i].t_max),
+            x_scale: V::from_fn(|i| p[i].x_scale),
+            err: V::from_fn(|i| p[i].err),
+            coef: std::array::from_fn(|k| V::from_fn(|i| p[i].coef[k])),
+        }
+    }
+
+    pub fn splat(p: &EnvelopeConsts) -> Self {
+        Self::gather(&vec![p; V::LANES])
+    }
+}
+
 /// The constants of one model for the batched code.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModelConsts {
@@ -261,6 +317,7 @@ pub struct ModelConsts {
     pub hydro: HydroConsts,
     pub prop: PropConsts,
     pub fourier: FourierConsts,
+    pub envelope: EnvelopeConsts,
 }
 
 /// Which formulas a model runs; a lane group shares this.

@@ -11,8 +11,9 @@
 //! Within a chunk, ships are taken sixteen at a time where the CPU runs the AVX-512 copy
 //! ([`crate::lanes::wide16`]), eight where it runs the AVX2 copy ([`crate::lanes::wide8`]),
 //! four elsewhere (the groups' code is `lanes/group.rs`) into lane groups
-//! of one model family (all paper-family ships of the chunk in index order, then all
-//! MMG-standard ones); a last, partial group is padded with copies of its first ship. A
+//! of one model family (in one pass over the chunk, each family's ships in index order,
+//! a group of each filling beside the other); a last, partial group of each is padded
+//! with copies of its first ship. A
 //! group whose ships share one `Arc<ShipModel>` broadcasts its constants, otherwise they
 //! are gathered per lane. Lanes never mix ([`crate::lanes::simd`]), so none of this — which group, which lane,
 //! which thread, the padding — changes a ship's trajectory by a bit; the fleet tests

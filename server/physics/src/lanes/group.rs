@@ -31,38 +31,59 @@ pub(crate) fn step_chunk(
 ) {
     let skipped = |i: usize| skip.get(offset + i).copied().unwrap_or(false);
     let paper = |m: &ShipModel| matches!(m.consts().hydro, HydroConsts::Paper(_));
-    for family_is_paper in [true, false] {
-        // The family's ships in index order, LANES at a time; a last, partial group is
-        // padded with copies of its first ship, a valid state.
-        let mut next = 0;
-        loop {
-            let mut group = [0usize; LANES];
-            let mut len = 0;
-            while len < LANES && next < states.len() {
-                let i = next;
-                next += 1;
-                if frozen[i] || skipped(i) || paper(&models[i]) != family_is_paper {
-                    continue;
-                }
-                group[len] = i;
-                len += 1;
-            }
-            if len == 0 {
-                break;
-            }
-            let g0 = group[0];
-            for slot in &mut group[len..] {
-                *slot = g0;
-            }
-            let g = Group {
-                models,
-                controls,
-                external,
-                offset,
-                idx: group,
-                len,
-            };
-            g.step(states, frozen, env, dt, steps, offset, newly_frozen);
+    // One surroundings for the whole chunk when they are uniform, splatted once.
+    let uniform = match env {
+        Sampler::Uniform(e) => Some(EnvLanes::splat(e)),
+        Sampler::Field { .. } => None,
+    };
+    // One pass in index order, each ship's family read once: a group of each family
+    // fills beside the other and is stepped when full; the last, partial ones are padded
+    // with copies of their first ship, a valid state.
+    let mut pending = [([0usize; LANES], 0usize); 2];
+    let step = |idx: [usize; LANES],
+                len: usize,
+                states: &mut [ShipState],
+                frozen: &mut [bool],
+                newly_frozen: &mut Vec<usize>| {
+        let mut idx = idx;
+        let g0 = idx[0];
+        for slot in &mut idx[len..] {
+            *slot = g0;
+        }
+        let g = Group {
+            models,
+            controls,
+            external,
+            offset,
+            idx,
+            len,
+        };
+        g.step(
+            states,
+            frozen,
+            env,
+            uniform.as_ref(),
+            dt,
+            steps,
+            offset,
+            newly_frozen,
+        );
+    };
+    for i in 0..states.len() {
+        if frozen[i] || skipped(i) {
+            continue;
+        }
+        let (group, len) = &mut pending[usize::from(!paper(&models[i]))];
+        group[*len] = i;
+        *len += 1;
+        if *len == LANES {
+            step(*group, LANES, states, frozen, newly_frozen);
+            *len = 0;
+        }
+    }
+    for (group, len) in pending {
+        if len > 0 {
+            step(group, len, states, frozen, newly_frozen);
         }
     }
 }
@@ -86,6 +107,8 @@ impl Group<'_> {
         states: &mut [ShipState],
         frozen: &mut [bool],
         env: &Sampler<'_>,
+        // The chunk's surroundings splatted, where they are uniform.
+        uniform: Option<&EnvLanes>,
         dt: f64,
         steps: u32,
         offset: usize,
@@ -94,17 +117,19 @@ impl Group<'_> {
         let idx = self.idx;
         let first = &self.models[idx[0]];
         let gathered;
-        let model: &ModelLanes = if idx.iter().all(|&i| Arc::ptr_eq(&self.models[i], first)) {
+        let one_model = idx.iter().all(|&i| Arc::ptr_eq(&self.models[i], first));
+        let model: &ModelLanes = if one_model {
             super::width::model_lanes(first)
         } else {
             gathered = ModelLanes::gather(idx.map(|i| self.models[i].consts()));
             &gathered
         };
         let controls = ControlLanes::gather_at(self.controls, &idx);
-        let mut engines = [None; LANES];
-        for (e, &i) in engines.iter_mut().zip(&idx) {
-            *e = self.models[i].spec.engine.as_ref();
-        }
+        let engines = if one_model {
+            [first.spec.engine.as_ref(); LANES]
+        } else {
+            idx.map(|i| self.models[i].spec.engine.as_ref())
+        };
         let orders = *controls.rps_order.as_array();
         let mut s = StateLanes::gather_at(states, &idx);
         // Each lane's engine phase, advanced before every step (see `gather_at`).
@@ -118,25 +143,30 @@ impl Group<'_> {
             Some(f) => e.with_external(std::array::from_fn(|j| &f[j])),
             None => e,
         };
-        let uniform = match env {
-            Sampler::Uniform(e) => Some(with_external(EnvLanes::splat(e))),
-            Sampler::Field { .. } => None,
+        // Uniform surroundings are the chunk's, by reference, unless a lane has an
+        // external force.
+        let uniform_external = match (uniform, &external) {
+            (Some(e), Some(_)) => Some(with_external(*e)),
+            _ => None,
         };
+        let uniform = uniform_external.as_ref().or(uniform);
         // Lanes still being stepped (all true to start).
         let mut alive = F::ZERO.simd_eq(F::ZERO);
         for k in 0..steps as usize {
-            let env_k = match &uniform {
-                Some(e) => *e,
+            let sampled;
+            let env_k: &EnvLanes = match uniform {
+                Some(e) => e,
                 None => {
                     let e: [Environment; LANES] =
                         std::array::from_fn(|j| env.at(k, &s.lane(j, phases[j])));
-                    with_external(EnvLanes::gather(std::array::from_fn(|j| &e[j])))
+                    sampled = with_external(EnvLanes::gather(std::array::from_fn(|j| &e[j])));
+                    &sampled
                 }
             };
             // The engine's phase moves once per step, before it (docs/engine.md §2).
             let rps = *s.rps.as_array();
             let engine = EngineLanes::prepare(engines, &mut phases, orders, rps, dt);
-            let (next, finite) = rk4_lanes(model, &s, &controls, &env_k, engine.as_ref(), dt);
+            let (next, finite) = rk4_lanes(model, &s, &controls, env_k, engine.as_ref(), dt);
             let keep = alive & finite;
             let failed = (alive & !finite).to_bitmask();
             if failed != 0 {

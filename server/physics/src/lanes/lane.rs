@@ -163,6 +163,14 @@ impl F {
         self.abs().simd_le(magic).select(r, self)
     }
 
+    /// 1/x, exactly, for x a power of two 2^e with |e| ≤ 1022 (a normal number whose
+    /// fraction is zero): the exponent field of 2^−e is 2046 less that of 2^e, an integer
+    /// subtraction of the bits, where a division would take tens of cycles.
+    #[inline(always)]
+    pub fn pow2_recip(self) -> Self {
+        lanes!(|i| f64::from_bits((2046u64 << 52).wrapping_sub(self.0[i].to_bits())))
+    }
+
     /// `self ^ (sign & −0.0)`: flips the sign where `sign`'s sign bit is set.
     #[inline(always)]
     pub fn flip_signs(self, sign: Self) -> Self {

@@ -113,8 +113,8 @@ macro_rules! wider_copy {
         /// The shared constant records and their lane forms at this width.
         pub mod consts {
             pub use crate::lanes::consts::{
-                flag, FourierConsts, GearConsts, HydroConsts, LaneVec, ModelConsts, PaperConsts,
-                PropConsts, StandardConsts, WindConsts, FOURIER_TERMS,
+                flag, EnvelopeConsts, FourierConsts, GearConsts, HydroConsts, LaneVec, ModelConsts,
+                PaperConsts, PropConsts, StandardConsts, WindConsts, ENVELOPE_TERMS, FOURIER_TERMS,
             };
 
             use super::lane::F;
@@ -124,6 +124,7 @@ macro_rules! wider_copy {
             pub type WindLanes = crate::lanes::consts::WindLanes<F>;
             pub type PropLanes = crate::lanes::consts::PropLanes<F>;
             pub type FourierLanes = crate::lanes::consts::FourierLanes<F>;
+            pub type EnvelopeLanes = crate::lanes::consts::EnvelopeLanes<F>;
         }
     };
 }
