@@ -400,12 +400,18 @@ fn paper_forces(
         let s = clamp(one - inflow / np, zero, one);
         let k = splat(0.6) * wake / one_w_r;
         let race = c.eta * k * s * (splat(2.0) - (splat(2.0) - k) * s) * np * np;
-        let g_den = (one - s) * (one - s);
-        let literal = sel(
-            g_den.simd_gt(zero),
-            one_w_r * one_w_r * race / (np * np * g_den),
-            zero,
-        );
+        // The literal print's form, only where a lane takes it: with every lane on the
+        // squared inflow it is never selected, and its division sits on the step's chain.
+        let literal = if inflow_u2.all() {
+            zero
+        } else {
+            let g_den = (one - s) * (one - s);
+            sel(
+                g_den.simd_gt(zero),
+                one_w_r * one_w_r * race / (np * np * g_den),
+                zero,
+            )
+        };
         sel(n.simd_le(zero), zero, sel(inflow_u2, race, literal))
     };
     let u_r2 = sel(ahead, base + big_c * race, bb * bb);

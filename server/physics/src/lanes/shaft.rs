@@ -240,6 +240,9 @@ impl EngineLanes {
         if specs.iter().all(Option::is_none) {
             return None;
         }
+        if let Some(e) = Self::running_ahead(specs, states, orders, dt) {
+            return Some(e);
+        }
         // Whether every lane runs ahead on one engine at its full torque limit: then every
         // lane's constants are that engine's but the set point, splatted (the same values
         // as lane by lane, without folding and transposing sixteen lanes; most of this
@@ -259,18 +262,65 @@ impl EngineLanes {
             }
         }
         Some(match (steady, first, &states[0]) {
-            (true, Some(spec), Some(st)) => Self::steady(spec, st, orders),
+            (true, Some(spec), Some(st)) => {
+                Self::steady(spec, st, lanes!(|i| spec.set_point(orders[i])))
+            }
             _ => Self::folded(specs, states, orders),
         })
     }
 
+    /// The usual group, whole: every lane has one engine, running ahead on an order ahead
+    /// at its full torque limit, where a step moves only the time in the phase
+    /// ([`EngineState::update`]) and every constant but the set point is the engine's.
+    /// Checked first and changed after, all in one, so that any other group is left as
+    /// it was for the lane-by-lane sequence (`None`). The set points are the scalar
+    /// [`EngineSpec::set_point`]'s clamp in lanes (the same values, NaN passing through).
+    #[inline]
+    fn running_ahead(
+        specs: [Option<&EngineSpec>; LANES],
+        states: &mut [Option<EngineState>; LANES],
+        orders: [f64; LANES],
+        dt: f64,
+    ) -> Option<EngineLanes> {
+        let spec = specs[0]?;
+        if !specs
+            .iter()
+            .all(|s| s.is_some_and(|s| std::ptr::eq(s, spec)))
+        {
+            return None;
+        }
+        let set = clamp(
+            F::new(orders),
+            splat(spec.astern_limit_rps()),
+            splat(spec.mcr_rps),
+        );
+        let ahead = set.simd_gt(F::ZERO).all();
+        let load_up = spec.reversal.load_up_after_start_s;
+        let full = |st: &EngineState| !st.started_on_air || st.phase_s + dt >= load_up;
+        let running = states.iter().all(|st| {
+            st.as_ref()
+                .is_some_and(|st| st.phase == Phase::Running(Dir::Ahead) && full(st))
+        });
+        if !(ahead && running) {
+            return None;
+        }
+        let mut state = None;
+        for st in states.iter_mut().flatten() {
+            st.phase_s += dt;
+            state = Some(*st);
+        }
+        let state = state?;
+        debug_assert_eq!(torque_limit_fraction(spec, &state), 1.0);
+        Some(Self::steady(spec, &state, set))
+    }
+
     /// Every lane running ahead on `spec` at its full torque limit, in phase `state`: the
     /// engine's constants splatted, and each lane's set point.
-    fn steady(spec: &EngineSpec, state: &EngineState, orders: [f64; LANES]) -> EngineLanes {
-        let l = LaneEngine::of(spec, state, orders[0]);
+    fn steady(spec: &EngineSpec, state: &EngineState, set: F) -> EngineLanes {
+        let l = LaneEngine::of(spec, state, set.as_array()[0]);
         EngineLanes {
             on: F::ZERO.simd_eq(F::ZERO),
-            set: lanes!(|i| spec.set_point(orders[i])),
+            set,
             governed: F::ZERO.simd_eq(F::ZERO),
             governor_time_constant_s: splat(l.governor_time_constant_s),
             load_up_from: splat(l.load_up_from),
@@ -449,8 +499,9 @@ mod tests {
     }
 
     /// The splatted constants of a group running ahead on one engine are the lane-by-lane
-    /// fold's, bit for bit; a group that is not steady (a lane loading up after a start on
-    /// air, a lane astern, a lane without an engine) takes the fold.
+    /// fold's, bit for bit, by the whole-group path too; a group that is not steady (a
+    /// lane loading up after a start on air, a lane astern, a lane without an engine)
+    /// takes the fold, and the whole-group path leaves it alone.
     #[test]
     fn a_steady_group_splats_what_the_fold_gives() {
         let spec: ShipSpec =
@@ -465,10 +516,18 @@ mod tests {
         let st = states[0].unwrap();
         assert_eq!(st.phase, Phase::Running(Dir::Ahead));
         assert!(states.iter().all(|s| *s == Some(st)));
+        let set_points = lanes!(|i| engine.set_point(orders[i]));
         let folded = EngineLanes::folded(specs, &states, orders);
+        // The whole-group path takes it, and moves each lane's phase as `update` does.
+        let mut again = states;
+        let whole = EngineLanes::running_ahead(specs, &mut again, orders, 0.1).unwrap();
+        assert_eq!(bits(&whole), bits(&folded));
+        let mut one = st;
+        one.update(engine, orders[0], rps[0], 0.1);
+        assert_eq!(again[0], Some(one));
         assert_eq!(bits(&prepared), bits(&folded));
         assert_eq!(
-            bits(&EngineLanes::steady(engine, &st, orders)),
+            bits(&EngineLanes::steady(engine, &st, set_points)),
             bits(&folded)
         );
 
@@ -493,6 +552,10 @@ mod tests {
             if specs[3].is_none() {
                 states[3] = None;
             }
+            // Not the whole-group path, which leaves the phases as they were.
+            let mut untouched = states;
+            assert!(EngineLanes::running_ahead(specs, &mut untouched, orders, 0.1).is_none());
+            assert_eq!(untouched, states);
             // The phases as prepare advances them, one lane at a time.
             let mut fold_states = states;
             let prepared = EngineLanes::prepare(specs, &mut states, orders, rps, 0.1).unwrap();
@@ -508,7 +571,7 @@ mod tests {
             );
             assert_ne!(
                 bits(&prepared),
-                bits(&EngineLanes::steady(engine, &st, orders)),
+                bits(&EngineLanes::steady(engine, &st, set_points)),
                 "a group that is not steady has constants of its own"
             );
         }
