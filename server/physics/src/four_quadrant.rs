@@ -20,6 +20,10 @@
 //! K_Q, so the torque is the series' everywhere, stretched the same way and scaled by
 //! s_Q = K_Q,ship(0)/K_Q,series(0) when K_Q(0) is known, else by s_T.
 //!
+//! [`TorqueEnvelope`] bounds that torque over the fitted range by a polynomial with a proved
+//! error: not a second torque, only what a governed shaft's ṅ needs to know of the series'
+//! own (its binade; `lanes/shaft.rs`, `governed_n_dot`).
+//!
 //! Sign conventions: thrust positive ahead; torque positive when the water resists the
 //! ahead rotation, so the shaft obeys 2πI ṅ = Q_engine − Q_prop. Everything is `libm` or
 //! IEEE arithmetic: the same bits on every x86-64 build.

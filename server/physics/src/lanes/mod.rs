@@ -16,7 +16,8 @@
 //!   at sixteen for AVX-512, two registers a value (the width is `width4.rs`,
 //!   `width8.rs` or `width16.rs`, the one file that differs).
 //! - [`shaft`]: the four-quadrant propeller's thrust and torque and the reversing diesel's
-//!   shaft, for ships whose file has them.
+//!   shaft, for ships whose file has them, with the governed shaft's ṅ found from the
+//!   torque envelope where the series' bits allow ([`shaft::governed_n_dot`]).
 //! - [`integrator`]: the single-ship step (the ship in every lane); [`fleet`]: many
 //!   ships' data and the step that advances them all, on threads if asked.
 
