@@ -22,7 +22,7 @@
 //!
 //! [`TorqueEnvelope`] bounds that torque over the fitted range by a polynomial with a proved
 //! error: not a second torque, only what a governed shaft's ṅ needs to know of the series'
-//! own (its binade; `lanes/shaft.rs`, `governed_n_dot`).
+//! own (its binade; `lanes/governor.rs`, `governed_n_dot`).
 //!
 //! Sign conventions: thrust positive ahead; torque positive when the water resists the
 //! ahead rotation, so the shaft obeys 2πI ṅ = Q_engine − Q_prop. Everything is `libm` or

@@ -20,8 +20,9 @@ use super::consts::{
     EnvelopeLanes, FourierLanes, GearLanes, HydroConsts, ModelConsts, PaperLanes, PropLanes,
     StandardLanes, WindLanes,
 };
+use super::governor::governed_n_dot;
 use super::lane::lanes;
-use super::shaft::{governed_n_dot, in_ship_range, series_load, EngineLanes, ShaftLoad};
+use super::shaft::{in_ship_range, series_load, EngineLanes, ShaftLoad};
 use super::simd::{clamp, clamp_abs, max0, saturated_ratio, sel, splat, yaw_rate_split, F, LANES};
 use std::f64::consts::{FRAC_PI_2, PI};
 

@@ -16,8 +16,8 @@
 //!   at sixteen for AVX-512, two registers a value (the width is `width4.rs`,
 //!   `width8.rs` or `width16.rs`, the one file that differs).
 //! - [`shaft`]: the four-quadrant propeller's thrust and torque and the reversing diesel's
-//!   shaft, for ships whose file has them, with the governed shaft's ṅ found from the
-//!   torque envelope where the series' bits allow ([`shaft::governed_n_dot`]).
+//!   shaft, for ships whose file has them; [`governor`]: the governed shaft's ṅ found from
+//!   the torque envelope where the series' bits allow.
 //! - [`integrator`]: the single-ship step (the ship in every lane); [`fleet`]: many
 //!   ships' data and the step that advances them all, on threads if asked.
 
@@ -100,6 +100,9 @@ macro_rules! wider_copy {
         #[path = "shaft.rs"]
         pub mod shaft;
 
+        #[path = "governor.rs"]
+        pub mod governor;
+
         #[path = "batch.rs"]
         pub mod batch;
 
@@ -135,6 +138,7 @@ pub mod batch_step;
 pub mod consts;
 pub mod cpu;
 pub mod fleet;
+pub mod governor;
 mod group;
 pub mod integrator;
 pub mod lane;
