@@ -136,7 +136,8 @@ impl EngineLanes {
     /// Advances each engine lane's phase by one step ([`EngineState::update`]) for its
     /// order and revolutions at the step's start, and folds the held phase into lane
     /// constants. `None` when no lane has an engine: the step then runs exactly as before
-    /// the engine existed. A lane without an engine keeps `None` in `states`.
+    /// the engine existed. A lane without an engine keeps `None` in `states`. A group
+    /// running ahead on one engine is prepared whole (`running_ahead`), the same values.
     pub fn prepare(
         specs: [Option<&EngineSpec>; LANES],
         states: &mut [Option<EngineState>; LANES],
@@ -150,30 +151,15 @@ impl EngineLanes {
         if let Some(e) = Self::running_ahead(specs, states, orders, dt) {
             return Some(e);
         }
-        // Whether every lane runs ahead on one engine at its full torque limit: then every
-        // lane's constants are that engine's but the set point, splatted (the same values
-        // as lane by lane, without folding and transposing sixteen lanes; most of this
-        // function's time at 10 000 ships, perf, docs/performance.md session 21).
-        let first = specs[0];
-        let mut steady = true;
+        // Any other group (a first step, a lane without an engine, another engine, a phase
+        // changing or loading up): each lane's phase by the sequence, its constants folded.
         for i in 0..LANES {
-            match specs[i] {
-                Some(spec) => {
-                    let st = states[i].get_or_insert_with(|| EngineState::running(rps[i]));
-                    st.update(spec, orders[i], rps[i], dt);
-                    steady &= first.is_some_and(|f| std::ptr::eq(f, spec))
-                        && st.phase == Phase::Running(Dir::Ahead)
-                        && torque_limit_fraction(spec, st) == 1.0;
-                }
-                None => steady = false,
+            if let Some(spec) = specs[i] {
+                let st = states[i].get_or_insert_with(|| EngineState::running(rps[i]));
+                st.update(spec, orders[i], rps[i], dt);
             }
         }
-        Some(match (steady, first, &states[0]) {
-            (true, Some(spec), Some(st)) => {
-                Self::steady(spec, st, lanes!(|i| spec.set_point(orders[i])))
-            }
-            _ => Self::folded(specs, states, orders),
-        })
+        Some(Self::folded(specs, states, orders))
     }
 
     /// The usual group, whole: every lane has one engine, running ahead on an order ahead
