@@ -256,16 +256,19 @@ pub(super) fn rk4_body(
         engine,
     );
     let sixth = splat(dt / 6.0);
-    let two = splat(2.0);
-    let mut y = [F::ZERO; 6];
-    for i in 0..6 {
-        y[i] = y0[i] + sixth * (k1[i] + two * k2[i] + two * k3[i] + k4[i]);
-    }
-    let n_1 = sel(
-        on,
-        n_start + sixth * (kn1 + two * kn2 + two * kn3 + kn4),
-        n_1,
-    );
+    // Component by component, written out: as a loop over the six, the compiler
+    // vectorised across the components and moved every lane through gathers and
+    // scatters on the stack; as a closure, it was left a call compiled without the
+    // vector copy's features (perf, docs/performance.md session 23). Same operations.
+    let y = [
+        rk4_sum(y0[0], k1[0], k2[0], k3[0], k4[0], sixth),
+        rk4_sum(y0[1], k1[1], k2[1], k3[1], k4[1], sixth),
+        rk4_sum(y0[2], k1[2], k2[2], k3[2], k4[2], sixth),
+        rk4_sum(y0[3], k1[3], k2[3], k3[3], k4[3], sixth),
+        rk4_sum(y0[4], k1[4], k2[4], k3[4], k4[4], sixth),
+        rk4_sum(y0[5], k1[5], k2[5], k3[5], k4[5], sixth),
+    ];
+    let n_1 = sel(on, rk4_sum(n_start, kn1, kn2, kn3, kn4, sixth), n_1);
     let next = StateLanes {
         x: y[0],
         y: y[1],
@@ -276,7 +279,7 @@ pub(super) fn rk4_body(
         rudder: delta_1,
         rps: n_1,
     };
-    let finite = all_finite(&[y[0], y[1], y[2], y[3], y[4], y[5], delta_1, n_1]);
+    let finite = all_finite([y[0], y[1], y[2], y[3], y[4], y[5], delta_1, n_1]);
     (next, finite)
 }
 
@@ -332,13 +335,24 @@ fn rotated(sin_psi: F, cos_psi: F, delta: F) -> (F, F) {
     (sin_psi * c + cos_psi * s, cos_psi * c - sin_psi * s)
 }
 
+/// `y0 + h/6 · (k1 + 2 k2 + 2 k3 + k4)`, `sixth` being h/6.
+#[inline(always)]
+fn rk4_sum(y0: F, k1: F, k2: F, k3: F, k4: F, sixth: F) -> F {
+    let two = splat(2.0);
+    y0 + sixth * (k1 + two * k2 + two * k3 + k4)
+}
+
+/// `y + h k`, component by component, written out (as the step's last sum).
 #[inline(always)]
 fn axpy(y: &[F; 6], h: F, k: &[F; 6]) -> [F; 6] {
-    let mut out = [F::ZERO; 6];
-    for i in 0..6 {
-        out[i] = y[i] + h * k[i];
-    }
-    out
+    [
+        y[0] + h * k[0],
+        y[1] + h * k[1],
+        y[2] + h * k[2],
+        y[3] + h * k[3],
+        y[4] + h * k[4],
+        y[5] + h * k[5],
+    ]
 }
 
 #[cfg(test)]

@@ -76,12 +76,11 @@ pub fn yaw_rate_split(rl: F, speed: F, max_r: F, crossflow_cd: F) -> (F, F) {
     (rl_s, excess)
 }
 
-/// Whether every value of a lane is finite: a mask.
+/// Whether every value of a lane is finite: a mask. Written out for the eight values
+/// of a state: as a loop, the compiler vectorised across the values through scatters on
+/// the stack.
 #[inline(always)]
-pub fn all_finite(values: &[F]) -> F {
-    let mut m = values[0].is_finite();
-    for v in &values[1..] {
-        m &= v.is_finite();
-    }
-    m
+pub fn all_finite(v: [F; 8]) -> F {
+    (v[0].is_finite() & v[1].is_finite() & v[2].is_finite() & v[3].is_finite())
+        & (v[4].is_finite() & v[5].is_finite() & v[6].is_finite() & v[7].is_finite())
 }
