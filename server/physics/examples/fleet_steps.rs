@@ -76,6 +76,7 @@ fn main() {
                 let c = ControlLanes::gather(idx.map(|i| &fleet.controls[i]));
                 // The engine's phase, for a model with one (docs/engine.md).
                 let e = EngineLanes::prepare(
+                    model.lanes().engine.as_ref(),
                     [model.spec.engine.as_ref(); 4],
                     &mut phases,
                     *c.rps_order.as_array(),

@@ -127,13 +127,14 @@ impl ShipModel {
                 Hydro::Standard(m) => HydroConsts::Standard(m.lane_consts()),
             },
         };
+        let lanes = ModelLanes::splat(&consts).with_engine(spec.engine.as_ref());
         Ok(ShipModel {
             actuators,
             spec,
             hydro,
             wind,
             four_quadrant,
-            lanes: ModelLanes::splat(&consts),
+            lanes,
             lanes8: OnceLock::new(),
             lanes16: OnceLock::new(),
             consts,
@@ -194,14 +195,22 @@ impl ShipModel {
 
     /// The same broadcast to eight lanes (made on the first call).
     pub fn lanes8(&self) -> &crate::lanes::wide8::batch::ModelLanes {
-        self.lanes8
-            .get_or_init(|| Box::new(crate::lanes::wide8::batch::ModelLanes::splat(&self.consts)))
+        self.lanes8.get_or_init(|| {
+            Box::new(
+                crate::lanes::wide8::batch::ModelLanes::splat(&self.consts)
+                    .with_engine(self.spec.engine.as_ref()),
+            )
+        })
     }
 
     /// The same broadcast to sixteen lanes (made on the first call).
     pub fn lanes16(&self) -> &crate::lanes::wide16::batch::ModelLanes {
-        self.lanes16
-            .get_or_init(|| Box::new(crate::lanes::wide16::batch::ModelLanes::splat(&self.consts)))
+        self.lanes16.get_or_init(|| {
+            Box::new(
+                crate::lanes::wide16::batch::ModelLanes::splat(&self.consts)
+                    .with_engine(self.spec.engine.as_ref()),
+            )
+        })
     }
 
     /// Scalar reference: the wind's force on the ship (`None` without windage or wind):

@@ -24,6 +24,7 @@ use super::governor::governed_n_dot;
 use super::lane::lanes;
 use super::shaft::{in_ship_range, series_load, EngineLanes, ShaftLoad};
 use super::simd::{clamp, clamp_abs, max0, saturated_ratio, sel, splat, yaw_rate_split, F, LANES};
+use crate::engine::EngineSpec;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// The constants of four ships of one family.
@@ -35,6 +36,12 @@ pub struct ModelLanes {
     pub prop: PropLanes,
     pub fourier: FourierLanes,
     pub envelope: EnvelopeLanes,
+    /// The engine's constants running ahead at its full torque limit, splatted once with
+    /// the model ([`EngineLanes::running_ahead_constants`]): what
+    /// [`EngineLanes::prepare`] gives the usual group, its set points aside, without
+    /// folding them again every step. `None` without an engine, and for lanes gathered
+    /// from several models (which prepare lane by lane).
+    pub engine: Option<EngineLanes>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -56,7 +63,14 @@ impl ModelLanes {
             prop: PropLanes::splat(&m.prop),
             fourier: FourierLanes::splat(&m.fourier),
             envelope: EnvelopeLanes::splat(&m.envelope),
+            engine: None,
         }
+    }
+
+    /// The same with the engine's steady constants ([`ModelLanes::engine`]) of `spec`.
+    pub fn with_engine(mut self, spec: Option<&EngineSpec>) -> Self {
+        self.engine = spec.map(EngineLanes::running_ahead_constants);
+        self
     }
 
     /// Lane `i` from `m[i]`; the lanes must be of one family (the caller groups them).
@@ -83,6 +97,7 @@ impl ModelLanes {
             prop: PropLanes::gather(&m.map(|m| &m.prop)),
             fourier: FourierLanes::gather(&m.map(|m| &m.fourier)),
             envelope: EnvelopeLanes::gather(&m.map(|m| &m.envelope)),
+            engine: None,
         }
     }
 }

@@ -430,7 +430,8 @@ mod tests {
                     let specs = m.map(|m| m.spec.engine.as_ref());
                     let orders = *c.rps_order.as_array();
                     let rps = *s.rps.as_array();
-                    let e = EngineLanes::prepare(specs, &mut phases, orders, rps, DEFAULT_DT_S);
+                    let e =
+                        EngineLanes::prepare(None, specs, &mut phases, orders, rps, DEFAULT_DT_S);
                     let (a, fa) = rk4_lanes(&lanes, &s, &c, &env, e.as_ref(), DEFAULT_DT_S);
                     let (b, fb) =
                         rk4_lanes_portable(&lanes, &s, &c, &env, e.as_ref(), DEFAULT_DT_S);

@@ -157,6 +157,7 @@ mod tests {
                         let mut states = [None; LANES];
                         let orders = [order; LANES];
                         let e = EngineLanes::prepare(
+                            m.engine.as_ref(),
                             [Some(engine); LANES],
                             &mut states,
                             orders,
@@ -196,6 +197,7 @@ mod tests {
             let v_a = splat(0.4 * j_zero) * n * m.prop.diameter;
             let mut states = [None; LANES];
             let e0 = EngineLanes::prepare(
+                m.engine.as_ref(),
                 [Some(engine); LANES],
                 &mut states,
                 *n.as_array(),

@@ -165,7 +165,8 @@ impl Group<'_> {
             };
             // The engine's phase moves once per step, before it (docs/engine.md §2).
             let rps = *s.rps.as_array();
-            let engine = EngineLanes::prepare(engines, &mut phases, orders, rps, dt);
+            let engine =
+                EngineLanes::prepare(model.engine.as_ref(), engines, &mut phases, orders, rps, dt);
             let (next, finite) = rk4_lanes(model, &s, &controls, env_k, engine.as_ref(), dt);
             let keep = alive & finite;
             let failed = (alive & !finite).to_bitmask();

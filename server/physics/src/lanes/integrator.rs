@@ -45,6 +45,7 @@ pub fn rk4_step_with(
     let mut phases = [state.engine; 4];
     // The engine's phase moves once, before the step (docs/engine.md §2).
     let engine = EngineLanes::prepare(
+        model.lanes().engine.as_ref(),
         [model.spec.engine.as_ref(); 4],
         &mut phases,
         [controls.rps_order; 4],

@@ -138,7 +138,12 @@ impl EngineLanes {
     /// constants. `None` when no lane has an engine: the step then runs exactly as before
     /// the engine existed. A lane without an engine keeps `None` in `states`. A group
     /// running ahead on one engine is prepared whole (`running_ahead`), the same values.
+    ///
+    /// `steady` is the group's model's [`ModelLanes::engine`](super::batch::ModelLanes::engine)
+    /// where the lanes share one model (else `None`): the constants `running_ahead` then
+    /// copies instead of folding.
     pub fn prepare(
+        steady: Option<&EngineLanes>,
         specs: [Option<&EngineSpec>; LANES],
         states: &mut [Option<EngineState>; LANES],
         orders: [f64; LANES],
@@ -148,7 +153,7 @@ impl EngineLanes {
         if specs.iter().all(Option::is_none) {
             return None;
         }
-        if let Some(e) = Self::running_ahead(specs, states, orders, dt) {
+        if let Some(e) = Self::running_ahead(steady, specs, states, orders, dt) {
             return Some(e);
         }
         // Any other group (a first step, a lane without an engine, another engine, a phase
@@ -170,6 +175,7 @@ impl EngineLanes {
     /// [`EngineSpec::set_point`]'s clamp in lanes (the same values, NaN passing through).
     #[inline]
     fn running_ahead(
+        steady: Option<&EngineLanes>,
         specs: [Option<&EngineSpec>; LANES],
         states: &mut [Option<EngineState>; LANES],
         orders: [f64; LANES],
@@ -204,7 +210,17 @@ impl EngineLanes {
         }
         let state = state?;
         debug_assert_eq!(torque_limit_fraction(spec, &state), 1.0);
-        Some(Self::steady(spec, &state, set))
+        Some(match steady {
+            Some(k) => EngineLanes { set, ..*k },
+            None => Self::steady(spec, &state, set),
+        })
+    }
+
+    /// The constants of [`EngineLanes::running_ahead`]'s groups on `spec`, made once with
+    /// the model: a phase running ahead at its full torque limit depends on nothing
+    /// else (`set` is left 0, each group's own).
+    pub fn running_ahead_constants(spec: &EngineSpec) -> EngineLanes {
+        Self::steady(spec, &EngineState::running(1.0), F::ZERO)
     }
 
     /// Every lane running ahead on `spec` at its full torque limit, in phase `state`: the
@@ -405,7 +421,7 @@ mod tests {
         let rps = orders;
         let specs = [Some(engine); LANES];
         let mut states = [None; LANES];
-        let prepared = EngineLanes::prepare(specs, &mut states, orders, rps, 0.1).unwrap();
+        let prepared = EngineLanes::prepare(None, specs, &mut states, orders, rps, 0.1).unwrap();
         let st = states[0].unwrap();
         assert_eq!(st.phase, Phase::Running(Dir::Ahead));
         assert!(states.iter().all(|s| *s == Some(st)));
@@ -413,11 +429,22 @@ mod tests {
         let folded = EngineLanes::folded(specs, &states, orders);
         // The whole-group path takes it, and moves each lane's phase as `update` does.
         let mut again = states;
-        let whole = EngineLanes::running_ahead(specs, &mut again, orders, 0.1).unwrap();
+        let whole = EngineLanes::running_ahead(None, specs, &mut again, orders, 0.1).unwrap();
         assert_eq!(bits(&whole), bits(&folded));
         let mut one = st;
         one.update(engine, orders[0], rps[0], 0.1);
         assert_eq!(again[0], Some(one));
+        // And from the model's constants, made once (`ModelLanes::engine`): the same
+        // bits, the same phases.
+        let steady = super::super::width::model_lanes(&model).engine.as_ref();
+        assert!(
+            steady.is_some(),
+            "the model's lanes carry its engine's constants"
+        );
+        let mut from_model = states;
+        let copied = EngineLanes::running_ahead(steady, specs, &mut from_model, orders, 0.1);
+        assert_eq!(bits(&copied.unwrap()), bits(&folded));
+        assert_eq!(from_model, again);
         assert_eq!(bits(&prepared), bits(&folded));
         assert_eq!(
             bits(&EngineLanes::steady(engine, &st, set_points)),
@@ -447,11 +474,15 @@ mod tests {
             }
             // Not the whole-group path, which leaves the phases as they were.
             let mut untouched = states;
-            assert!(EngineLanes::running_ahead(specs, &mut untouched, orders, 0.1).is_none());
+            let steady = super::super::width::model_lanes(&model).engine.as_ref();
+            assert!(
+                EngineLanes::running_ahead(steady, specs, &mut untouched, orders, 0.1).is_none()
+            );
             assert_eq!(untouched, states);
             // The phases as prepare advances them, one lane at a time.
             let mut fold_states = states;
-            let prepared = EngineLanes::prepare(specs, &mut states, orders, rps, 0.1).unwrap();
+            let prepared =
+                EngineLanes::prepare(steady, specs, &mut states, orders, rps, 0.1).unwrap();
             for (i, s) in fold_states.iter_mut().enumerate() {
                 if let (Some(s), Some(spec)) = (s.as_mut(), specs[i]) {
                     s.update(spec, orders[i], rps[i], 0.1);
