@@ -45,12 +45,40 @@ fn s(x: f64) -> F {
     F::splat(x)
 }
 
+/// `wide`'s polynomial_13!(x, P2, …, P13) of `exp`: c13 x¹³ + … + c2 x² + x. A function,
+/// not a closure (see [`polynomial_5`]).
+#[inline(always)]
+fn exp_poly(x: F, p: &[F; 12]) -> F {
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    ma(
+        x8,
+        ma(
+            x4,
+            ma(x, p[11], p[10]),
+            ma(x2, ma(x, p[9], p[8]), ma(x, p[7], p[6])),
+        ),
+        ma(
+            x4,
+            ma(x2, ma(x, p[5], p[4]), ma(x, p[3], p[2])),
+            ma(x2, ma(x, p[1], p[0]), x),
+        ),
+    )
+}
+
+/// 2ⁿ for integral `n` in [−1022, 1023]: [`pow2n`]'s result where it is normal.
+#[inline(always)]
+fn pow2n_normal(n: F) -> F {
+    let a = n + s(1023.0 + 4503599627370496.0);
+    let a_bits = a.to_bits();
+    lanes!(|i| f64::from_bits(a_bits[i] << 52))
+}
+
 /// 2ⁿ for integral `n` (`wide`'s `vm_pow2n`), subnormal results included.
 #[inline(always)]
 fn pow2n(n: F) -> F {
-    let a = n + s(1023.0 + 4503599627370496.0);
-    let a_bits = a.to_bits();
-    let std_result = lanes!(|i| f64::from_bits(a_bits[i] << 52));
+    let std_result = pow2n_normal(n);
     let is_sub = n.simd_lt(s(-1022.0));
     if is_sub.any() {
         let valid = n.simd_ge(s(-1074.0));
@@ -92,6 +120,17 @@ impl F {
         let p = P;
         let ln2_hi = s(0.693145751953125);
         let ln2_lo = s(1.42860682030941723212E-6);
+        let in_range = self.simd_ge(s(-708.0)) & self.simd_le(s(709.0));
+        if in_range.all() {
+            // Every lane finite within [−708, 709] (the wake's exponent, the engine lag's):
+            // r = round(x·log₂e) lies in [−1021, 1023], so the general path below has no
+            // excess (its scale is 2⁰ = 1, and (z + 1)·1 is z + 1 exactly), no subnormal
+            // 2ʳ, and none of its special-case selects applies. Those operations alone,
+            // the same bits (docs/performance.md, session 23).
+            let r = (self * s(LOG2_E)).round_ties_even();
+            let x = mna(r, ln2_lo, mna(r, ln2_hi, self));
+            return (exp_poly(x, &p) + F::ONE) * pow2n_normal(r);
+        }
         let finite = self.is_finite();
         let neg_underflow = self.simd_lt(s(-744.79)) & finite;
         if neg_underflow.all() {
@@ -105,25 +144,7 @@ impl F {
         let scale = pow2n(excess);
         let x = mna(r, ln2_hi, self);
         let x = mna(r, ln2_lo, x);
-        // polynomial_13!(x, P2, …, P13): c13 x¹³ + … + c2 x² + x.
-        let z = {
-            let x2 = x * x;
-            let x4 = x2 * x2;
-            let x8 = x4 * x4;
-            ma(
-                x8,
-                ma(
-                    x4,
-                    ma(x, p[11], p[10]),
-                    ma(x2, ma(x, p[9], p[8]), ma(x, p[7], p[6])),
-                ),
-                ma(
-                    x4,
-                    ma(x2, ma(x, p[5], p[4]), ma(x, p[3], p[2])),
-                    ma(x2, ma(x, p[1], p[0]), x),
-                ),
-            )
-        };
+        let z = exp_poly(x, &p);
         let n2 = pow2n(r_safe);
         let z = (z + F::ONE) * scale * n2;
         let nan_mask = self.is_nan();
@@ -177,13 +198,21 @@ impl F {
         let t = y2 / x2;
         let notbig = t.simd_le(t3po8);
         let notsmal = t.simd_ge(s(0.66));
-        let sh = notsmal & notbig.select(s(FRAC_PI_4), s(FRAC_PI_2));
-        let fac = notsmal & notbig.select(more_bits_o2, more_bits);
-        let a = notbig & t;
-        let a = notsmal.select(a - F::ONE, a);
-        let b = notbig & F::ONE;
-        let b = notsmal.select(b + t, b);
-        let z = a / b;
+        // Where every lane's ratio is below 0.66 (the drift angle of a ship under way,
+        // the usual case), the general reduction's values are known: a = t, b = 1, so
+        // z = t / 1 = t exactly, and the shift sh + fac = +0 + +0. Taken as such, the
+        // same bits without the division (docs/performance.md, session 23).
+        let (z, shift) = if (notbig & !notsmal).all() {
+            (t, F::ZERO)
+        } else {
+            let sh = notsmal & notbig.select(s(FRAC_PI_4), s(FRAC_PI_2));
+            let fac = notsmal & notbig.select(more_bits_o2, more_bits);
+            let a = notbig & t;
+            let a = notsmal.select(a - F::ONE, a);
+            let b = notbig & F::ONE;
+            let b = notsmal.select(b + t, b);
+            (a / b, sh + fac)
+        };
         let zz = z * z;
         // polynomial_4!(zz, P0…P4) and polynomial_5n!(zz, Q0…Q4).
         let px = {
@@ -201,7 +230,7 @@ impl F {
             )
         };
         let mut re = ma(px / qx, z * zz, z);
-        re = re + (sh + fac);
+        re = re + shift;
         re = swapxy.select(s(FRAC_PI_2) - re, re);
         re = (x | y).simd_eq(F::ZERO).select(F::ZERO, re);
         re = x.is_sign_negative().select(s(PI) - re, re);
@@ -234,6 +263,17 @@ impl F {
         let dp3 = s(3.06161699786838294307E-17 * 2.);
         let xa = self.abs();
         let y = (xa * s(2.0 / PI)).round_ties_even();
+        if y.simd_eq(F::ZERO).all() {
+            // Every lane within π/4 of 0 (a rudder angle, an angle of attack): quadrant
+            // q = 0, so the reduction below leaves x = xa − 0·DP = xa, the sine takes the
+            // sine polynomial and the argument's sign, the cosine the cosine's and no
+            // sign, and the angle is finite. Those operations alone, the same bits
+            // (docs/performance.md, session 23).
+            let x2 = xa * xa;
+            let sn = ma(xa * x2, polynomial_5(x2, &ps), xa);
+            let cs = ma(x2 * x2, polynomial_5(x2, &pc), mna(x2, s(0.5), F::ONE));
+            return (sn.flip_signs(self), cs);
+        }
         // `wide`'s round_int, q = y as i64 (y is integral already; `as` saturates, NaN
         // gives 0), of which only the two low bits and q > 2⁵⁵ are used. Below 2⁵² the
         // low bits of y + 2⁵² are q's (exact: y is a whole number), which keeps the
@@ -344,6 +384,73 @@ mod tests {
             assert_eq!(bits(s), wbits(ws), "sin {c:?}");
             assert_eq!(bits(co), wbits(wc), "cos {c:?}");
         }
+    }
+
+    /// The shortcuts, on inputs that take them: `sin_cos` with every lane within π/4 of
+    /// 0 (signed zeros, subnormals, the edge), `atan2` with every ratio |y|/|x| below 0.66
+    /// (either sign of x and y, zeros of y), `exp` over [−708, 709], against `wide` bit
+    /// for bit; and groups mixing
+    /// such lanes with one that is not, which take the general path, likewise.
+    #[test]
+    fn the_small_angle_shortcuts_give_wides_bits() {
+        let quarter = std::f64::consts::FRAC_PI_4;
+        let in_octant = |x: f64| (x.abs() * (2.0 / std::f64::consts::PI)).round_ties_even() == 0.0;
+        let edge = [
+            0.0, -0.0, 5e-324, -1e-310, 1e-9, quarter, -quarter, 0.785, -0.7853,
+        ];
+        let (mut sin_short, mut atan_short, mut exp_short) = (0, 0, 0);
+        for k in 0..20_000u64 {
+            // Quasi-random fractions in [0, 1).
+            let f = |j: u64| ((k * 4 + j) as f64 * 0.618_033_988_749_895).fract();
+            let mut a = [f(0), f(1), f(2), f(3)].map(|u| (u - 0.5) * 1.5707);
+            a[(k % 4) as usize] = edge[(k % edge.len() as u64) as usize];
+            if k % 7 == 0 {
+                // One lane out of the octant: the general path for the group.
+                a[3] = 0.8 + f(3);
+            }
+            // exp over [−708, 709] (the shortcut), its ends, and beyond for one lane
+            // in seven groups.
+            let mut e = [f(0), f(1), f(2), f(3)].map(|u| (u - 0.5) * 1417.0 + 0.5);
+            e[(k % 4) as usize] = [-708.0, 709.0, -0.0, 1e-300][(k / 4 % 4) as usize];
+            if k % 7 == 3 {
+                e[2] = [709.5, -720.0, -746.0, f64::NAN][(k / 7 % 4) as usize];
+            }
+            assert_eq!(bits(f4(e).exp()), wbits(W::new(e).exp()), "exp {e:?}");
+            exp_short += usize::from(e.iter().all(|x| (-708.0..=709.0).contains(x)));
+            let (s, c) = f4(a).sin_cos();
+            let (ws, wc) = W::new(a).sin_cos();
+            assert_eq!(bits(s), wbits(ws), "sin {a:?}");
+            assert_eq!(bits(c), wbits(wc), "cos {a:?}");
+            sin_short += usize::from(a.iter().all(|&x| in_octant(x)));
+
+            let xs = [f(0), f(1), f(2), f(3)].map(|u| (u - 0.5) * 40.0 + 1e-3);
+            let mut ys: [f64; 4] = std::array::from_fn(|j| xs[j] * (f(j as u64 + 1) - 0.5) * 1.3);
+            if k % 5 == 0 {
+                ys[(k % 4) as usize] = [0.0, -0.0][(k % 2) as usize];
+            }
+            if k % 11 == 0 {
+                ys[1] = 3.0 * xs[1];
+            }
+            let got = f4(ys).atan2(f4(xs));
+            assert_eq!(
+                bits(got),
+                wbits(W::new(ys).atan2(W::new(xs))),
+                "atan2 {ys:?} {xs:?}"
+            );
+            atan_short += usize::from((0..4).all(|j| ys[j].abs() / xs[j].abs() < 0.66));
+        }
+        assert!(
+            sin_short > 15_000,
+            "{sin_short} groups took the sin_cos shortcut"
+        );
+        assert!(
+            atan_short > 15_000,
+            "{atan_short} groups took the atan2 shortcut"
+        );
+        assert!(
+            exp_short > 15_000,
+            "{exp_short} groups took the exp shortcut"
+        );
     }
 
     #[test]
