@@ -396,13 +396,21 @@ mod tests {
         let quarter = std::f64::consts::FRAC_PI_4;
         let in_octant = |x: f64| (x.abs() * (2.0 / std::f64::consts::PI)).round_ties_even() == 0.0;
         let edge = [
-            0.0, -0.0, 5e-324, -1e-310, 1e-9, quarter, -quarter, 0.785, -0.7853,
+            0.0,
+            -0.0,
+            5e-324,
+            -1e-310,
+            1e-9,
+            quarter,
+            -quarter,
+            0.9995 * quarter,
+            -0.9999 * quarter,
         ];
         let (mut sin_short, mut atan_short, mut exp_short) = (0, 0, 0);
         for k in 0..20_000u64 {
             // Quasi-random fractions in [0, 1).
             let f = |j: u64| ((k * 4 + j) as f64 * 0.618_033_988_749_895).fract();
-            let mut a = [f(0), f(1), f(2), f(3)].map(|u| (u - 0.5) * 1.5707);
+            let mut a = [f(0), f(1), f(2), f(3)].map(|u| (u - 0.5) * (2.0 * 0.9999 * quarter));
             a[(k % 4) as usize] = edge[(k % edge.len() as u64) as usize];
             if k % 7 == 0 {
                 // One lane out of the octant: the general path for the group.
