@@ -216,7 +216,7 @@ impl EngineLanes {
         })
     }
 
-    /// The constants of [`EngineLanes::running_ahead`]'s groups on `spec`, made once with
+    /// The constants of `running_ahead`'s groups (see [`EngineLanes::prepare`]) on `spec`, made once with
     /// the model: a phase running ahead at its full torque limit depends on nothing
     /// else (`set` is left 0, each group's own).
     pub fn running_ahead_constants(spec: &EngineSpec) -> EngineLanes {
