@@ -9,7 +9,8 @@
 //! - [`lane`]: the 4-wide type `F` and its IEEE operations; [`simd`]: the lane helpers
 //!   (select, clamp, ...) built on it; [`lane_math`]: sin, cos, atan2, exp, ... ported
 //!   operation for operation from `wide` so every CPU gives the same bits.
-//! - [`consts`]: a model's constants splatted into lanes, once per model.
+//! - [`consts`]: a model's constants splatted into lanes, once per model;
+//!   [`model_lanes`]: all of them a group's step reads, with its engine's.
 //! - [`batch`]: the forces and derivatives of four ships; [`batch_step`]: the RK4 step
 //!   of four ships, compiled for the baseline target and for AVX2 ([`cpu`] chooses).
 //! - [`wide8`] and [`wide16`]: the same files compiled again at eight lanes for AVX2 and
@@ -106,6 +107,9 @@ macro_rules! wider_copy {
         #[path = "batch.rs"]
         pub mod batch;
 
+        #[path = "model_lanes.rs"]
+        pub mod model_lanes;
+
         #[path = "batch_step.rs"]
         pub mod batch_step;
 
@@ -143,6 +147,7 @@ mod group;
 pub mod integrator;
 pub mod lane;
 pub mod lane_math;
+pub mod model_lanes;
 pub mod shaft;
 pub mod simd;
 pub mod wide16;
