@@ -211,7 +211,14 @@ impl EngineLanes {
         let state = state?;
         debug_assert_eq!(torque_limit_fraction(spec, &state), 1.0);
         Some(match steady {
-            Some(k) => EngineLanes { set, ..*k },
+            Some(k) => {
+                debug_assert_eq!(
+                    k.two_pi_inertia.as_array()[0].to_bits(),
+                    (2.0 * PI * spec.shaft_inertia_kgm2).to_bits(),
+                    "the steady constants are another engine's"
+                );
+                EngineLanes { set, ..*k }
+            }
             None => Self::steady(spec, &state, set),
         })
     }
