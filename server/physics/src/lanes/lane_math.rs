@@ -198,10 +198,12 @@ impl F {
         let t = y2 / x2;
         let notbig = t.simd_le(t3po8);
         let notsmal = t.simd_ge(s(0.66));
-        // Where every lane's ratio is below 0.66 (the drift angle of a ship under way,
-        // the usual case), the general reduction's values are known: a = t, b = 1, so
-        // z = t / 1 = t exactly, and the shift sh + fac = +0 + +0. Taken as such, the
-        // same bits without the division (docs/performance.md, session 23).
+        // Where every lane's t (the smaller of |y|, |x| over the larger, after the swap)
+        // is below 0.66 (the drift angle of a ship under way, the usual case), the general
+        // reduction's values are known: a = t, b = 1, so z = t / 1 = t exactly, and the
+        // shift sh + fac = +0 + +0; the swap and the signs are applied below as before.
+        // Taken as such, the same bits without the division (docs/performance.md,
+        // session 23).
         let (z, shift) = if (notbig & !notsmal).all() {
             (t, F::ZERO)
         } else {
